@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# The one test command (README, .ci/run): installs what a fresh Debian or
+# Ubuntu machine lacks, then runs every check: formatting, lints, the unit
+# tests, and the GL tests under one Xvfb (one server for the whole run, so
+# parallel xvfb-run calls cannot race for a display number).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+# Debian/Ubuntu packages: Xvfb and Mesa's llvmpipe for the GL tests, the X
+# libraries miniquad opens at run time, glslangValidator for build.rs.
+PACKAGES=(xvfb xauth libgl1-mesa-dri libglx-mesa0 libegl1 libxi6 libxkbcommon0 libx11-6 glslang-tools)
+missing=()
+for p in "${PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "installing: ${missing[*]}"
+  SUDO=""
+  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+rustup component add clippy rustfmt >/dev/null 2>&1 || true
+
+echo "== cargo fmt --check"
+cargo fmt --all -- --check
+echo "== cargo clippy -- -D warnings"
+cargo clippy --release --all-targets -- -D warnings
+echo "== cargo test (GL tests under Xvfb)"
+xvfb-run -a -s '-screen 0 1280x720x24' cargo test --release

@@ -1,0 +1,115 @@
+// The skin shading models: shade() for each, chosen by #define at pipeline
+// creation (src/gpu/skin.rs), so each pipeline carries only its own maths.
+// skin.frag calls it for the head; any other pass that needs the exact same
+// maths (the accuracy probe) includes this file and calls it too:
+//
+//   MODEL_PAPER      Maj, "Real-time skin shader in GLSL": the equations as
+//                    printed, with the constants of the author's published
+//                    shader where the paper is silent. Kept faithful on
+//                    purpose, quirks included (docs/MODEL.md lists them).
+//   MODEL_CORRECTED  the same layers and textures made physically sane: N.L
+//                    in the diffuse, Schlick Fresnel with F0 = 0.028,
+//                    a normalised Blinn-Phong lobe, exact sRGB.
+//
+// shade(N, L, V, Cd, Cs1, Cs2, Cnoise): unit vectors in one space (tangent
+// space in skin.frag), the three layers already decoded to linear, and the
+// noise value; returns linear colour. decode() and encode() are the model's
+// transfer functions.
+//
+// Parameters (uniforms), each in [0, 1] unless said:
+//   u_ambient, u_diffuse, u_specular  the paper's fvAmbient, fvDiffuse,
+//                    fvSpecular material colours
+//   u_light_color    linear light colour; may exceed 1 in an HDR pipeline
+//   u_specular_power the paper's fSpecularPower, Phong exponent, [0, 1e4]
+//   u_terms          1 keeps, 0 removes: (ambient, diffuse, specular, noise)
+//
+// Notation after Filament's brdf.fs: NoL = dot(N, L), NoV, RoV, NoH, VoH.
+
+uniform vec4 u_ambient;
+uniform vec4 u_diffuse;
+uniform vec4 u_specular;
+uniform vec4 u_light_color;
+uniform float u_specular_power;
+uniform vec4 u_terms;
+
+// The paper's layer weights: dermal, epidermal, sub-dermal.
+const float W_DERMAL = 0.5;
+const float W_EPIDERMAL = 0.4;
+const float W_SUBDERMAL = 0.1;
+// The scatter layers are fetched at uv + noise / 512 (the author's shader).
+const float JITTER_SCALE = 1.0 / 512.0;
+
+#ifdef MODEL_PAPER
+// Maj's Fresnel factor, from the author's shader: 0.10 + 0.25 (1 + V.N)^1.3.
+// It peaks face-on (V.N = 1), the reverse of Fresnel's law; kept as printed.
+float fresnel_paper(float VoN) {
+    return 0.10 + 0.25 * pow_safe(1.0 + VoN, 1.3);
+}
+
+// Maj's colour decode: pow(c, 2.2) on every colour texture.
+vec3 decode(vec3 c) { return pow_safe(c, 2.2); }
+vec3 encode(vec3 c) { return pow_safe(clamp(c, 0.0, 1.0), 1.0 / 2.2); }
+
+// Maj, "Real-time skin shader in GLSL": ambient, diffuse, specular and
+// specularity terms, each as printed.
+vec3 shade(vec3 N, vec3 L, vec3 V, vec3 Cd, vec3 Cs1, vec3 Cs2, float Cnoise) {
+    float NoL = max(dot(N, L), 0.0);
+    vec3 R = normalize_or(2.0 * N * NoL - L, N);
+    float RoV = max(dot(R, V), 0.0);
+    float F = fresnel_paper(dot(V, N));
+    float lum = dot(Cd, vec3(0.33, 0.59, 0.11));
+    vec3 layers = W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
+
+    vec3 ambient = layers * F * u_ambient.rgb;
+    // No N.L: the paper's diffuse does not follow the light.
+    vec3 diffuse = layers * F * u_diffuse.rgb * u_light_color.rgb
+                 * mix(vec3(1.0), Cd * lum, 0.1);
+    vec3 specularity = u_specular.rgb * pow_safe(RoV, u_specular_power) * NoL * Cnoise;
+    vec3 specular = W_DERMAL * Cd * u_specular.rgb
+                  + (W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2) * F * u_specular.rgb
+                  + specularity;
+    // specularity is counted twice, inside specular and again here: as printed.
+    return u_terms.x * ambient + u_terms.y * diffuse
+         + u_terms.z * (specular + specularity);
+}
+#endif
+
+#ifdef MODEL_CORRECTED
+// Schlick 1994, "An Inexpensive BRDF Model for Physically-based Rendering".
+// F0 = ((n - 1) / (n + 1))^2 = 0.028 for skin, n = 1.4 (d'Eon and Luebke,
+// GPU Gems 3 ch. 14).
+const float F0_SKIN = 0.028;
+float F_Schlick(float VoH) {
+    float f = pow_safe(1.0 - clamp(VoH, 0.0, 1.0), 5.0);
+    return F0_SKIN + (1.0 - F0_SKIN) * f;
+}
+
+vec3 decode(vec3 c) { return srgb_to_linear(c); }
+vec3 encode(vec3 c) { return linear_to_srgb(clamp(c, 0.0, 1.0)); }
+
+// The paper's layers lit by a Lambert diffuse and a normalised Blinn-Phong
+// lobe (Blinn 1977; normalisation (n + 8) / 8pi after Akenine-Moller et al.,
+// Real-Time Rendering). The light colour is irradiance over pi, the common
+// real-time convention, so the 1/pi of both lobes cancels.
+vec3 shade(vec3 N, vec3 L, vec3 V, vec3 Cd, vec3 Cs1, vec3 Cs2, float Cnoise) {
+    float NoL = max(dot(N, L), 0.0);
+    float NoV = max(dot(N, V), 0.0);
+    vec3 H = normalize_or(L + V, N);
+    float NoH = max(dot(N, H), 0.0);
+    float VoH = max(dot(V, H), 0.0);
+    vec3 albedo = W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
+
+    // What Fresnel reflects at the surface does not enter it: the diffuse
+    // keeps the light transmitted in (1 - F(N.L)) and out (1 - F(N.V)).
+    float Ft = (1.0 - F_Schlick(NoL)) * (1.0 - F_Schlick(NoV));
+    vec3 ambient = albedo * u_ambient.rgb * (1.0 - F_Schlick(NoV));
+    vec3 diffuse = albedo * u_light_color.rgb * NoL * Ft;
+    // A Phong exponent n corresponds to a Blinn-Phong exponent of about 4n.
+    float n = 4.0 * u_specular_power;
+    float D = (n + 8.0) / 8.0 * pow_safe(NoH, n);
+    // The noise is divided by its mean so it varies the lobe, not its energy.
+    float noise = Cnoise / NOISE_MEAN;
+    vec3 specular = u_light_color.rgb * (F_Schlick(VoH) * D * NoL * noise);
+    return u_terms.x * ambient + u_terms.y * diffuse + u_terms.z * specular;
+}
+#endif

@@ -1,0 +1,23 @@
+//! The head as the renderer takes it: a mesh and its five textures, all on
+//! the CPU. Built from the embedded default head or from files the user
+//! names; no GL here.
+
+use crate::images::Image;
+use crate::mesh::Mesh;
+
+/// Everything the skin shader reads for one head.
+#[derive(Clone, Debug)]
+pub struct HeadAssets {
+    pub mesh: Mesh,
+    /// The three painted layers, sRGB colour (Maj's Cdiffuse, Cscatter1,
+    /// Cscatter2).
+    pub dermal: Image,
+    pub epidermal: Image,
+    pub subdermal: Image,
+    /// Tangent-space normal map: data, never linearised.
+    pub normal: Image,
+    /// Gaussian noise for the specular term: data.
+    pub noise: Image,
+    /// Lines for stderr about what was repaired or assumed.
+    pub notes: Vec<String>,
+}

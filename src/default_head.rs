@@ -1,0 +1,32 @@
+//! The default head as built into the binary: build.rs runs
+//! [`crate::head::write_assets`] into `OUT_DIR` and this module embeds the
+//! files, so the sample needs no download and no files beside it.
+
+use crate::head::{self, HeadMesh};
+
+static MESH_BIN: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/head_mesh.bin"));
+static ALBEDO_PNG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/head_albedo.png"));
+static NORMAL_PNG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/head_normal.png"));
+static THICKNESS_PNG: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/head_thickness.png"));
+
+/// The head mesh: positions in mm, OBJ-convention UVs, no normals yet.
+pub fn mesh() -> HeadMesh {
+    head::decode_mesh(MESH_BIN)
+}
+
+/// Dermal colour map, sRGB RGBA8 PNG, [`head::TEXTURE_SIZE`] square.
+pub fn albedo_png() -> &'static [u8] {
+    ALBEDO_PNG
+}
+
+/// Tangent-space normal map (OpenGL convention, 128 = 0) PNG,
+/// [`head::TEXTURE_SIZE`] square.
+pub fn normal_png() -> &'static [u8] {
+    NORMAL_PNG
+}
+
+/// Thickness map PNG: R = thickness, 255 = [`head::THICKNESS_MM_AT_255`],
+/// [`head::THICKNESS_SIZE`] square.
+pub fn thickness_png() -> &'static [u8] {
+    THICKNESS_PNG
+}

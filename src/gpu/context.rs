@@ -1,0 +1,82 @@
+//! What the GL context offers: which GLSL dialect to emit, the renderer's
+//! name, the largest texture.
+
+use miniquad::{gl, Backend, ContextInfo, RenderingBackend};
+
+use crate::glsl::Dialect;
+
+/// Facts about the context, read once at start-up.
+#[derive(Clone, Debug)]
+pub struct GlInfo {
+    pub dialect: Dialect,
+    pub renderer: String,
+    pub version: String,
+    pub max_texture_size: u32,
+}
+
+fn gl_string(name: u32) -> String {
+    // SAFETY: glGetString returns a static NUL-terminated string or null.
+    unsafe {
+        let p = gl::glGetString(name);
+        if p.is_null() {
+            return String::new();
+        }
+        std::ffi::CStr::from_ptr(p as *const std::ffi::c_char)
+            .to_string_lossy()
+            .into_owned()
+    }
+}
+
+/// Not exported by miniquad::gl.
+const GL_RENDERER: u32 = 0x1F01;
+
+/// GL_CONTEXT_PROFILE_MASK and its core bit (GL 3.2+ desktop contexts).
+const GL_CONTEXT_PROFILE_MASK: u32 = 0x9126;
+const GL_CONTEXT_CORE_PROFILE_BIT: i32 = 0x1;
+
+/// The dialect for this context: 300 es on WebGL2/GLES3, 330 on a desktop
+/// core profile, 100 elsewhere (WebGL1, GLES2, compatibility contexts).
+pub fn choose_dialect(info: &ContextInfo, is_gles: bool, core_profile: bool) -> Dialect {
+    let s = &info.glsl_support;
+    if is_gles || cfg!(target_arch = "wasm32") {
+        if s.v300es {
+            Dialect::Es300
+        } else {
+            Dialect::Es100
+        }
+    } else if core_profile && s.v330 {
+        Dialect::Core330
+    } else {
+        Dialect::Es100
+    }
+}
+
+pub fn query(ctx: &dyn RenderingBackend, forced: Option<Dialect>) -> GlInfo {
+    let info = ctx.info();
+    assert_eq!(
+        info.backend,
+        Backend::OpenGl,
+        "the sample renders through OpenGL"
+    );
+    let version = gl_string(gl::GL_VERSION);
+    let renderer = gl_string(GL_RENDERER);
+    let is_gles = version.contains("OpenGL ES") || version.contains("WebGL");
+    let mut mask: i32 = 0;
+    let mut max_tex: i32 = 0;
+    // SAFETY: plain state queries on the current context; an unknown enum
+    // leaves the value at 0 and sets a GL error that nothing reads.
+    unsafe {
+        if !is_gles && !cfg!(target_arch = "wasm32") {
+            gl::glGetIntegerv(GL_CONTEXT_PROFILE_MASK, &mut mask);
+            gl::glGetError();
+        }
+        gl::glGetIntegerv(gl::GL_MAX_TEXTURE_SIZE, &mut max_tex);
+    }
+    let core = mask & GL_CONTEXT_CORE_PROFILE_BIT != 0;
+    GlInfo {
+        dialect: forced.unwrap_or_else(|| choose_dialect(&info, is_gles, core)),
+        renderer,
+        version,
+        max_texture_size: max_tex.max(64) as u32,
+    }
+}

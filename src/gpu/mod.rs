@@ -1,0 +1,11 @@
+//! Everything that touches the GPU. One module per shader program, each of
+//! the same shape: its sources, `meta()`, and a `#[repr(C)] Uniforms` whose
+//! fields follow the uniform layout order.
+
+pub mod context;
+pub mod hud;
+pub mod marker;
+pub mod skin;
+pub mod stage;
+pub mod textures;
+pub mod timer;

@@ -1,0 +1,32 @@
+//! Real-time skin rendering sample: the GLSL skin shader of Massimo Maj's paper
+//! "Real-time skin shader in GLSL" on miniquad.
+//!
+//! Logic lives in plain modules that make no GL calls, so `cargo test` covers
+//! them without a display; everything that touches the GPU is under [`gpu`].
+
+pub mod accuracy;
+pub mod assets;
+pub mod bench;
+pub mod camera;
+pub mod cli;
+pub mod clock;
+pub mod controls;
+pub mod default_head;
+pub mod font;
+pub mod glsl;
+pub mod head;
+pub mod hud;
+pub mod images;
+pub mod layers;
+pub mod light;
+pub mod load;
+pub mod mesh;
+pub mod noise;
+pub mod path;
+pub mod screenshot;
+pub mod shading;
+pub mod soak;
+pub mod stats;
+pub mod tangents;
+
+pub mod gpu;

@@ -1,0 +1,283 @@
+//! Rendering tests: the sample's binary renders heads at a fixed camera and
+//! light into an offscreen target, and the images are checked for coverage,
+//! holes and agreement with golden images made by the program itself.
+//!
+//! Regenerate the goldens (then look at them!) with
+//! `UPDATE_GOLDEN=1 xvfb-run -a cargo test --release --test render`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+
+use common::*;
+
+/// Golden size: small enough to keep in the repository, large enough to
+/// see the features of a face.
+const GOLDEN_SIZE: &str = "320x180";
+/// A fixed view: three-quarter left, light high on the camera's side.
+const CAMERA: &str = "0.45,0.1,560";
+const LIGHT: &str = "0.8,0.5,450";
+
+/// Agreement with a golden image. On the machine that made it (llvmpipe)
+/// the difference is 0; other renderers (SwiftShader, GPUs) round texture
+/// filtering and pow differently, by a few LSB on most pixels and more
+/// along silhouettes, where a pixel flips between head and background.
+/// Mean over all channels of all pixels, in 8-bit steps:
+const MAX_MEAN_ABS_LSB: f64 = 1.5;
+/// Share of pixels whose largest channel difference exceeds OUTLIER_LSB.
+const OUTLIER_LSB: u8 = 24;
+const MAX_OUTLIER_SHARE: f64 = 0.01;
+
+fn background_rgb() -> [u8; 3] {
+    let (r, g, b, _) = skin_sample::gpu::stage::BACKGROUND;
+    [r, g, b].map(|c| (c * 255.0).round() as u8)
+}
+
+fn is_background(p: [u8; 3]) -> bool {
+    let bg = background_rgb();
+    (0..3).all(|i| p[i].abs_diff(bg[i]) <= 1)
+}
+
+struct Shot {
+    pixels: Vec<[u8; 3]>,
+}
+
+impl Shot {
+    fn coverage(&self) -> f64 {
+        self.pixels.iter().filter(|p| !is_background(**p)).count() as f64 / self.pixels.len() as f64
+    }
+
+    /// Head pixels that are black: NaN, a normalised zero vector or a
+    /// missing texture show as these. Ambient light keeps real skin above.
+    fn black_holes(&self) -> usize {
+        self.pixels
+            .iter()
+            .filter(|p| !is_background(**p) && p.iter().all(|&c| c < 6))
+            .count()
+    }
+}
+
+fn render(name: &str, extra: &[&str]) -> Shot {
+    let dir = temp_dir(name);
+    let out = dir.join(format!("{name}.png"));
+    let out_s = out.to_str().unwrap();
+    let mut args = vec![
+        "--frames",
+        "3",
+        "--still",
+        "--size",
+        GOLDEN_SIZE,
+        "--camera",
+        CAMERA,
+        "--light",
+        LIGHT,
+        "--screenshot",
+        out_s,
+    ];
+    args.extend_from_slice(extra);
+    let o = run_sample(&args);
+    assert!(
+        o.status.success(),
+        "{name}: skin-sample {args:?} failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    check_against_golden(name, &out);
+    let (_, _, pixels) = read_rgb(&out);
+    Shot { pixels }
+}
+
+fn golden_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"))
+}
+
+fn check_against_golden(name: &str, shot: &Path) {
+    let golden = golden_path(name);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::copy(shot, &golden).expect("write golden");
+        eprintln!("note: wrote {}", golden.display());
+        return;
+    }
+    assert!(
+        golden.exists(),
+        "{}: no golden image (see this file's header)",
+        golden.display()
+    );
+    let (w0, h0, a) = read_rgb(&golden);
+    let (w1, h1, b) = read_rgb(shot);
+    assert_eq!((w0, h0), (w1, h1), "{name}: size differs from the golden");
+    let mut sum = 0u64;
+    let mut outliers = 0usize;
+    for (p, q) in a.iter().zip(&b) {
+        let d = (0..3).map(|i| p[i].abs_diff(q[i])).collect::<Vec<_>>();
+        sum += d.iter().map(|&x| x as u64).sum::<u64>();
+        if d.iter().any(|&x| x > OUTLIER_LSB) {
+            outliers += 1;
+        }
+    }
+    let mean = sum as f64 / (a.len() * 3) as f64;
+    let share = outliers as f64 / a.len() as f64;
+    eprintln!(
+        "{name}: mean |diff| {mean:.3} LSB, {:.3}% pixels over {OUTLIER_LSB} LSB",
+        share * 100.0
+    );
+    assert!(
+        mean <= MAX_MEAN_ABS_LSB && share <= MAX_OUTLIER_SHARE,
+        "{name}: differs from {}: mean {mean:.3} LSB (max {MAX_MEAN_ABS_LSB}), \
+         {:.3}% outliers (max {:.1}%); the new image is {}",
+        golden.display(),
+        share * 100.0,
+        MAX_OUTLIER_SHARE * 100.0,
+        shot.display()
+    );
+}
+
+fn check_head(name: &str, shot: &Shot, coverage: (f64, f64)) {
+    let c = shot.coverage();
+    assert!(
+        (coverage.0..=coverage.1).contains(&c),
+        "{name}: the head covers {:.1}% of the image, expected {:.0}%-{:.0}%",
+        c * 100.0,
+        coverage.0 * 100.0,
+        coverage.1 * 100.0
+    );
+    assert_eq!(
+        shot.black_holes(),
+        0,
+        "{name}: black pixels inside the head"
+    );
+}
+
+#[test]
+fn default_head_renders_and_matches_its_golden() {
+    if !display_or_skip("default_head_renders") {
+        return;
+    }
+    for model in ["paper", "corrected"] {
+        let name = format!("default_{model}");
+        let shot = render(&name, &["--model", model]);
+        check_head(&name, &shot, (0.10, 0.45));
+    }
+}
+
+/// Every set in ../shared/heads, through `--head FILE` alone.
+#[test]
+fn shared_heads_render_and_match_their_goldens() {
+    if !display_or_skip("shared_heads_render") {
+        return;
+    }
+    let Some(dir) = shared_heads("shared_heads_render") else {
+        return;
+    };
+    for (name, file, coverage) in [
+        (
+            "lee_perry_smith",
+            "lee_perry_smith/LeePerrySmith.obj",
+            (0.08, 0.45),
+        ),
+        (
+            "head_3dsmax",
+            "lee_perry_smith_native/head_3dsmax.obj",
+            (0.08, 0.45),
+        ),
+        (
+            "head_zbrush",
+            "lee_perry_smith_native/head_zbrush.OBJ",
+            (0.08, 0.45),
+        ),
+        (
+            "mediapipe_face",
+            "mediapipe_canonical_face/canonical_face_model.obj",
+            (0.05, 0.45),
+        ),
+        ("suzanne", "suzanne/Suzanne.obj", (0.08, 0.50)),
+    ] {
+        let obj = dir.join(file);
+        let shot = render(name, &["--head", obj.to_str().unwrap()]);
+        check_head(name, &shot, coverage);
+    }
+}
+
+/// The same frame through each GLSL dialect the context offers agrees
+/// with the GLSL 100 one (same maths, different front ends).
+#[test]
+fn glsl_dialects_agree() {
+    if !display_or_skip("glsl_dialects_agree") {
+        return;
+    }
+    let dir = temp_dir("dialects");
+    let mut shots = Vec::new();
+    for dialect in ["100", "330", "300es"] {
+        let out = dir.join(format!("{dialect}.png"));
+        let o = run_sample(&[
+            "--frames",
+            "2",
+            "--still",
+            "--size",
+            GOLDEN_SIZE,
+            "--camera",
+            CAMERA,
+            "--light",
+            LIGHT,
+            "--glsl",
+            dialect,
+            "--screenshot",
+            out.to_str().unwrap(),
+        ]);
+        assert!(
+            o.status.success(),
+            "GLSL {dialect}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        shots.push(read_rgb(&out).2);
+    }
+    for (i, s) in shots.iter().enumerate().skip(1) {
+        let max = shots[0]
+            .iter()
+            .zip(s)
+            .flat_map(|(p, q)| (0..3).map(move |c| p[c].abs_diff(q[c])))
+            .max()
+            .unwrap_or(0);
+        assert!(max <= 2, "dialect {i} differs from GLSL 100 by {max} LSB");
+    }
+}
+
+#[test]
+fn frames_prints_one_json_summary() {
+    if !display_or_skip("frames_prints_one_json_summary") {
+        return;
+    }
+    let o = run_sample(&["--frames", "12", "--size", "320x180"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let line = stdout.lines().last().unwrap_or("");
+    assert!(
+        line.starts_with('{') && line.ends_with('}'),
+        "not one JSON object: {stdout}"
+    );
+    for key in [
+        "\"frames\":12",
+        "\"interval_ms\":{",
+        "\"cpu_ms\":{",
+        "\"gpu_ms\":",
+        "\"p99\":",
+        "\"renderer\":",
+        "\"startup_ms\":",
+    ] {
+        assert!(line.contains(key), "summary lacks {key}: {line}");
+    }
+}
+
+#[test]
+fn screenshots_never_overwrite() {
+    let dir = temp_dir("no_overwrite");
+    let out = dir.join("taken.png");
+    std::fs::write(&out, b"the user's file").unwrap();
+    let o = run_sample(&["--frames", "1", "--screenshot", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("already exists") && err.lines().count() == 1,
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&out).unwrap(), b"the user's file");
+}
