@@ -9,17 +9,20 @@ cd "$(dirname "$0")/.."
 # Debian/Ubuntu packages: Xvfb and Mesa's llvmpipe for the GL tests, the X
 # libraries miniquad opens at run time, glslangValidator for build.rs.
 PACKAGES=(xvfb xauth libgl1-mesa-dri libglx-mesa0 libegl1 libxi6 libxkbcommon0 libx11-6 glslang-tools)
-missing=()
-for p in "${PACKAGES[@]}"; do
-  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
-done
-if [ ${#missing[@]} -gt 0 ]; then
+# Installs the Debian packages given that are not installed yet.
+install_missing() {
+  local missing=() p
+  for p in "$@"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
   echo "installing: ${missing[*]}"
-  SUDO=""
-  [ "$(id -u)" -ne 0 ] && SUDO="sudo"
-  $SUDO apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
-fi
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+install_missing "${PACKAGES[@]}"
 rustup component add clippy rustfmt >/dev/null 2>&1 || true
 
 echo "== cargo fmt --check"
@@ -28,3 +31,11 @@ echo "== cargo clippy -- -D warnings"
 cargo clippy --release --all-targets -- -D warnings
 echo "== cargo test (GL tests under Xvfb)"
 xvfb-run -a -s '-screen 0 1280x720x24' cargo test --release
+
+# --- The web build and its browser test (docs/WEB.md) ----------------------
+# Debian's chromium (headless, WebGL on SwiftShader) against dist/ served on
+# 127.0.0.1; the wasm target for rustup. Runs everywhere, CI included: no skip.
+echo "== web: build dist/ and test it in headless chromium"
+install_missing chromium python3
+bash scripts/build_web.sh
+python3 web/test_web.py --chromium "${CHROMIUM:-/usr/bin/chromium}"

@@ -6,9 +6,11 @@
 // outside it (docs/MODEL.md, "Guards").
 
 // pow(x, p) is undefined for x < 0, and for x = 0 with p <= 0 (GLSL ES 1.00
-// section 8.2). Outside x > 0 this returns 0, the limit for p > 0.
+// section 8.2). Outside x > 0 this returns the limit from x > 0: 0 for
+// p > 0, and 1 for p = 0 (x^0 = 1; a specular power of 0 must light every
+// direction alike, R.V = 0 included; no caller passes p < 0).
 float pow_safe(float x, float p) {
-    return x > 0.0 ? pow(x, p) : 0.0;
+    return x > 0.0 ? pow(x, p) : (p > 0.0 ? 0.0 : 1.0);
 }
 vec3 pow_safe(vec3 x, float p) {
     return vec3(pow_safe(x.r, p), pow_safe(x.g, p), pow_safe(x.b, p));
@@ -19,6 +21,24 @@ vec3 pow_safe(vec3 x, float p) {
 vec3 normalize_or(vec3 v, vec3 fallback) {
     float len2 = dot(v, v);
     return len2 > MIN_LENGTH_SQUARED ? v * inversesqrt(len2) : fallback;
+}
+
+// The half vector of unit L and V, normalize(L + V). Where L = -V (the
+// light straight behind the surface as the eye sees it; then N.V = -N.L, so
+// the view is below the surface wherever the light lights it) L + V has no
+// direction: f32 rounding of L and V alone decides whether it is exactly 0
+// or a vector of length ~1e-7 pointing anywhere, so no two processors agree
+// (docs/ACCURACY.md measured up to 180 LSB). Below a length of 1e-5 (L
+// within 10 microradians of -V; f32 rounding of unit L and V leaves at most
+// ~4e-7, and the shortest well-defined sum the probe meets, N.L = 1e-3
+// against N.V = 0, is 1e-3) this returns vec3(0.0): V.H = 0, the exact
+// limit there (H is perpendicular to L = -V), and N.H = 0, the lobe's lower
+// bound (exact for power 0). Elsewhere it is exactly normalize(L + V).
+const float HALF_VECTOR_MIN_LENGTH_SQUARED = 1e-10;
+vec3 half_vector(vec3 L, vec3 V) {
+    vec3 s = L + V;
+    float len2 = dot(s, s);
+    return len2 > HALF_VECTOR_MIN_LENGTH_SQUARED ? s * inversesqrt(len2) : vec3(0.0);
 }
 
 // IEC 61966-2-1 (sRGB) transfer functions, exact.

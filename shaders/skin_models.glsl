@@ -24,6 +24,13 @@
 //   u_terms          1 keeps, 0 removes: (ambient, diffuse, specular, noise)
 //
 // Notation after Filament's brdf.fs: NoL = dot(N, L), NoV, RoV, NoH, VoH.
+//
+// Permutation switches (#define at pipeline creation, src/glsl.rs; none set
+// gives the full shader): NO_AMBIENT compiles the ambient term out (a scene
+// with ambient zero); LIGHT_COLOR_FIXED, defined as a vec3 literal, replaces
+// u_light_color; SPECULAR_EARLY_OUT skips the specularity where N.L <= 0,
+// where it is exactly zero; BAKED_LAYERS adds shade_baked() for textures
+// baked at load (src/bake.rs).
 
 uniform vec4 u_ambient;
 uniform vec4 u_diffuse;
@@ -59,12 +66,29 @@ vec3 shade(vec3 N, vec3 L, vec3 V, vec3 Cd, vec3 Cs1, vec3 Cs2, float Cnoise) {
     float F = fresnel_paper(dot(V, N));
     float lum = dot(Cd, vec3(0.33, 0.59, 0.11));
     vec3 layers = W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
+#ifdef LIGHT_COLOR_FIXED
+    vec3 light_rgb = LIGHT_COLOR_FIXED;
+#else
+    vec3 light_rgb = u_light_color.rgb;
+#endif
 
+#ifdef NO_AMBIENT
+    vec3 ambient = vec3(0.0);
+#else
     vec3 ambient = layers * F * u_ambient.rgb;
+#endif
     // No N.L: the paper's diffuse does not follow the light.
-    vec3 diffuse = layers * F * u_diffuse.rgb * u_light_color.rgb
+    vec3 diffuse = layers * F * u_diffuse.rgb * light_rgb
                  * mix(vec3(1.0), Cd * lum, 0.1);
+#ifdef SPECULAR_EARLY_OUT
+    // Where N.L is 0 the specularity is exactly 0: skip its pow.
+    vec3 specularity = vec3(0.0);
+    if (NoL > 0.0) {
+        specularity = u_specular.rgb * pow_safe(RoV, u_specular_power) * NoL * Cnoise;
+    }
+#else
     vec3 specularity = u_specular.rgb * pow_safe(RoV, u_specular_power) * NoL * Cnoise;
+#endif
     vec3 specular = W_DERMAL * Cd * u_specular.rgb
                   + (W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2) * F * u_specular.rgb
                   + specularity;
@@ -72,6 +96,39 @@ vec3 shade(vec3 N, vec3 L, vec3 V, vec3 Cd, vec3 Cs1, vec3 Cs2, float Cnoise) {
     return u_terms.x * ambient + u_terms.y * diffuse
          + u_terms.z * (specular + specularity);
 }
+
+#ifdef BAKED_LAYERS
+// shade() with every term on, regrouped so that what does not depend on the
+// view or the light is baked into two textures at load (src/bake.rs):
+//   K = layers * (u_ambient + u_diffuse * light * mix(1, Cd * lum, 0.1))
+//       + u_specular * (W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2)
+//   Z = W_DERMAL * Cd * u_specular
+// so shade() = F * K + Z + 2 * specularity, the same sum in another order.
+// Valid only for the material and light colour baked in, all terms on.
+
+// Below this the lobe moves the output by under 1/4 LSB even in the darkest
+// lit skin (2 u_specular * lobe * |Cnoise - mean| < 1/4096 in linear).
+const float LOBE_NEGLIGIBLE = 1.0 / 2048.0;
+
+// The paper's specularity without its material colour and noise:
+// pow(R.V, n) N.L, exactly 0 where N.L <= 0 (then skipped). R needs no
+// normalising: reflecting a unit L about a unit N keeps its length.
+float lobe_paper(vec3 N, vec3 L, vec3 V) {
+    float NoL = max(dot(N, L), 0.0);
+    if (NoL <= 0.0) {
+        return 0.0;
+    }
+    vec3 R = 2.0 * N * NoL - L;
+    return pow_safe(max(dot(R, V), 0.0), u_specular_power) * NoL;
+}
+
+// Maj's shade() on the baked K and Z (above); the specularity counted twice
+// as printed.
+vec3 shade_baked(vec3 N, vec3 V, vec3 K, vec3 Z, float lobe, float Cnoise) {
+    float F = fresnel_paper(dot(V, N));
+    return F * K + Z + 2.0 * u_specular.rgb * (lobe * Cnoise);
+}
+#endif
 #endif
 
 #ifdef MODEL_CORRECTED
@@ -83,6 +140,9 @@ float F_Schlick(float VoH) {
     float f = pow_safe(1.0 - clamp(VoH, 0.0, 1.0), 5.0);
     return F0_SKIN + (1.0 - F0_SKIN) * f;
 }
+// Schlick's F averaged over the hemisphere, cosine-weighted:
+// 2 * integral of F(mu) mu dmu = F0 + (1 - F0) / 21.
+const float F_AVG = F0_SKIN + (1.0 - F0_SKIN) / 21.0;
 
 vec3 decode(vec3 c) { return srgb_to_linear(c); }
 vec3 encode(vec3 c) { return linear_to_srgb(clamp(c, 0.0, 1.0)); }
@@ -93,17 +153,17 @@ vec3 encode(vec3 c) { return linear_to_srgb(clamp(c, 0.0, 1.0)); }
 // real-time convention, so the 1/pi of both lobes cancels.
 vec3 shade(vec3 N, vec3 L, vec3 V, vec3 Cd, vec3 Cs1, vec3 Cs2, float Cnoise) {
     float NoL = max(dot(N, L), 0.0);
-    float NoV = max(dot(N, V), 0.0);
-    vec3 H = normalize_or(L + V, N);
+    vec3 H = half_vector(L, V);
     float NoH = max(dot(N, H), 0.0);
     float VoH = max(dot(V, H), 0.0);
     vec3 albedo = W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
 
-    // What Fresnel reflects at the surface does not enter it: the diffuse
-    // keeps the light transmitted in (1 - F(N.L)) and out (1 - F(N.V)).
-    float Ft = (1.0 - F_Schlick(NoL)) * (1.0 - F_Schlick(NoV));
-    vec3 ambient = albedo * u_ambient.rgb * (1.0 - F_Schlick(NoV));
-    vec3 diffuse = albedo * u_light_color.rgb * NoL * Ft;
+    // What Fresnel reflects at the surface does not enter it: the light
+    // goes in through (1 - F(N.L)); it comes out, and the ambient goes in,
+    // through (1 - F_AVG), Schlick's mean over the hemisphere. A per-view
+    // (1 - F(N.V)) would reach 0 at the silhouette and draw it black.
+    vec3 ambient = albedo * u_ambient.rgb * (1.0 - F_AVG);
+    vec3 diffuse = albedo * u_light_color.rgb * NoL * (1.0 - F_Schlick(NoL)) * (1.0 - F_AVG);
     // A Phong exponent n corresponds to a Blinn-Phong exponent of about 4n.
     float n = 4.0 * u_specular_power;
     float D = (n + 8.0) / 8.0 * pow_safe(NoH, n);

@@ -9,8 +9,9 @@ pub const PITCH_LIMIT_RAD: f32 = 1.45;
 /// Closest and farthest orbit distances, from the target.
 pub const MIN_DISTANCE_MM: f32 = 120.0;
 pub const MAX_DISTANCE_MM: f32 = 3000.0;
-/// The default view: the head (240 mm tall) fills about 70% of the height.
-pub const DEFAULT_DISTANCE_MM: f32 = 560.0;
+/// The default view: a 240 mm head fills about 60% of the height, with room
+/// for the neck and the light's orbit.
+pub const DEFAULT_DISTANCE_MM: f32 = 650.0;
 pub const DEFAULT_YAW_RAD: f32 = 0.35;
 pub const DEFAULT_PITCH_RAD: f32 = 0.08;
 pub const FOV_Y_RAD: f32 = 0.611; // 35 degrees

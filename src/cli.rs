@@ -33,6 +33,8 @@ usage: skin-sample [OPTIONS]
   --glsl 100|300es|330   force a GLSL dialect (default: from the context)
   --no-hud               start with the HUD hidden
   --vsync                wait for the display (default off: measure)
+  --write-layers FILE.png  write the head's dermal, epidermal and sub-dermal
+                         layers side by side, then exit (no window)
   -h, --help             this text
 ";
 
@@ -61,6 +63,7 @@ pub struct Options {
     pub glsl: Option<Dialect>,
     pub hud: bool,
     pub vsync: bool,
+    pub write_layers: Option<PathBuf>,
 }
 
 impl Default for Options {
@@ -83,6 +86,7 @@ impl Default for Options {
             glsl: None,
             hud: true,
             vsync: false,
+            write_layers: None,
         }
     }
 }
@@ -91,7 +95,7 @@ impl Default for Options {
 /// arguments (src/accuracy.rs, src/bench.rs, src/soak.rs).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
-    Run(Options),
+    Run(Box<Options>),
     Help,
     Accuracy(Vec<String>),
     Bench(Vec<String>),
@@ -149,6 +153,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             }
             "--no-hud" => o.hud = false,
             "--vsync" => o.vsync = true,
+            "--write-layers" => o.write_layers = Some(value("--write-layers")?.into()),
             other => return Err(format!("unknown option '{other}' (see --help)")),
         }
     }
@@ -164,7 +169,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             }
         }
     }
-    Ok(Command::Run(o))
+    Ok(Command::Run(Box::new(o)))
 }
 
 fn parse_terms(v: &str) -> Result<Terms, String> {
@@ -208,7 +213,7 @@ mod tests {
 
     fn run(args: &[&str]) -> Result<Options, String> {
         match parse(args.iter().map(|s| s.to_string()))? {
-            Command::Run(o) => Ok(o),
+            Command::Run(o) => Ok(*o),
             other => Err(format!("{other:?}")),
         }
     }

@@ -1,5 +1,7 @@
 //! Seconds since the Stage started, on every platform: std's Instant on
-//! desktop (monotonic), miniquad's date on the web, where Instant panics.
+//! desktop (monotonic); on the web, where Instant panics, the page's
+//! performance.now() (web/skin_web.js): monotonic too, and finer than
+//! miniquad's date::now, which is Date.now() and counts whole milliseconds.
 
 #[derive(Clone, Copy, Debug)]
 pub struct Clock {
@@ -15,7 +17,7 @@ impl Clock {
             #[cfg(not(target_arch = "wasm32"))]
             epoch: std::time::Instant::now(),
             #[cfg(target_arch = "wasm32")]
-            epoch: miniquad::date::now(),
+            epoch: web_now_s(),
         }
     }
 
@@ -27,7 +29,16 @@ impl Clock {
         }
         #[cfg(target_arch = "wasm32")]
         {
-            miniquad::date::now() - self.epoch
+            web_now_s() - self.epoch
         }
     }
+}
+
+#[cfg(target_arch = "wasm32")]
+fn web_now_s() -> f64 {
+    extern "C" {
+        fn skin_web_now_ms() -> f64;
+    }
+    // SAFETY: a plain query into web/skin_web.js.
+    unsafe { skin_web_now_ms() * 1e-3 }
 }

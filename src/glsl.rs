@@ -51,6 +51,12 @@ pub const MARKER_VERT: &str = include_str!("../shaders/marker.vert");
 pub const MARKER_FRAG: &str = include_str!("../shaders/marker.frag");
 pub const HUD_VERT: &str = include_str!("../shaders/hud.vert");
 pub const HUD_FRAG: &str = include_str!("../shaders/hud.frag");
+pub const PROBE_VERT: &str = include_str!("../shaders/probe.vert");
+pub const PROBE_FRAG: &str = include_str!("../shaders/probe.frag");
+pub const CAPTURE_FRAG: &str = include_str!("../shaders/capture.frag");
+pub const FLAT_FRAG: &str = include_str!("../shaders/flat.frag");
+pub const UNLIT_FRAG: &str = include_str!("../shaders/unlit.frag");
+pub const BLINN_FRAG: &str = include_str!("../shaders/blinn.frag");
 
 /// The version line and the dialect macros. `highp` everywhere precision
 /// qualifiers exist, samplers included: GLSL ES 1.00 leaves samplers at lowp
@@ -132,14 +138,28 @@ pub struct SkinConstants {
     pub min_length_squared: f32,
 }
 
-/// The skin program's vertex and fragment sources for one model define.
+/// The skin program's vertex and fragment sources for one model define:
+/// the full shader, no permutation switch set.
 pub fn skin_sources(dialect: Dialect, model_define: &str, k: &SkinConstants) -> (String, String) {
-    let defines = [
+    skin_permutation_sources(dialect, model_define, &[], k)
+}
+
+/// The skin program with permutation switches (shaders/skin.frag and
+/// skin_models.glsl say what each compiles out), given as `#define`s with
+/// their values. No switch gives exactly [`skin_sources`].
+pub fn skin_permutation_sources(
+    dialect: Dialect,
+    model_define: &str,
+    switches: &[(&str, String)],
+    k: &SkinConstants,
+) -> (String, String) {
+    let mut defines = vec![
         (model_define, "1".to_string()),
         ("NOISE_TILING", float_literal(k.noise_tiling)),
         ("NOISE_MEAN", float_literal(k.noise_mean)),
         ("MIN_LENGTH_SQUARED", float_literal(k.min_length_squared)),
     ];
+    defines.extend(switches.iter().map(|(n, v)| (*n, v.clone())));
     (
         assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
         assemble(
@@ -151,6 +171,139 @@ pub fn skin_sources(dialect: Dialect, model_define: &str, k: &SkinConstants) -> 
     )
 }
 
+/// The switches that take a value other than 1, and the defines the baked
+/// path needs beside its switch (the scales of the two baked textures).
+pub const LIGHT_COLOR_FIXED_WHITE: &str = "vec3(1.0, 1.0, 1.0)";
+pub const BAKE_SCALE_DEFINES: [&str; 2] = ["BAKE_K_SCALE", "BAKE_Z_SCALE"];
+
+/// The paper model's permutations the sample builds: (name, switches).
+/// Each is built only where it is used (src/gpu/skin.rs), and all are
+/// validated by build.rs through [`all_programs`].
+pub const PAPER_PERMUTATIONS: &[(&str, &[&str])] = &[
+    ("full", &[]),
+    ("no-normal-map", &["NO_NORMAL_MAP"]),
+    ("no-noise", &["NO_NOISE"]),
+    ("no-ambient", &["NO_AMBIENT"]),
+    ("light-fixed", &["LIGHT_COLOR_FIXED"]),
+    ("early-out", &["SPECULAR_EARLY_OUT"]),
+    ("early-out-flat", &["SPECULAR_EARLY_OUT", "NO_NORMAL_MAP"]),
+    ("baked-linear8", &["BAKED_LAYERS", "BAKED_LINEAR"]),
+    ("fast", &["BAKED_LAYERS"]),
+];
+
+/// A permutation's switches as `#define`s. `bake_scales` are the baked
+/// textures' scales (src/bake.rs), used by the BAKED_LAYERS permutations.
+pub fn permutation_defines(
+    switches: &[&'static str],
+    bake_scales: [f32; 2],
+) -> Vec<(&'static str, String)> {
+    let mut out = Vec::new();
+    for &sw in switches {
+        let value = match sw {
+            "LIGHT_COLOR_FIXED" => LIGHT_COLOR_FIXED_WHITE.to_string(),
+            _ => "1".to_string(),
+        };
+        out.push((sw, value));
+        if sw == "BAKED_LAYERS" {
+            for (name, v) in BAKE_SCALE_DEFINES.iter().zip(bake_scales) {
+                out.push((*name, float_literal(v)));
+            }
+        }
+    }
+    out
+}
+
+/// The benchmark's baseline programs (src/gpu/bench.rs): name and fragment
+/// stage; they share the skin program's vertex stage and mesh.
+pub const BASELINES: [(&str, &str); 3] = [
+    ("flat", FLAT_FRAG),
+    ("unlit", UNLIT_FRAG),
+    ("blinn", BLINN_FRAG),
+];
+
+/// A baseline's vertex and fragment sources.
+pub fn baseline_sources(dialect: Dialect, frag: &str, k: &SkinConstants) -> (String, String) {
+    let defines = [
+        ("NOISE_TILING", float_literal(k.noise_tiling)),
+        ("NOISE_MEAN", float_literal(k.noise_mean)),
+        ("MIN_LENGTH_SQUARED", float_literal(k.min_length_squared)),
+    ];
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        assemble(dialect, Stage::Fragment, &defines, &[SKIN_COMMON, frag]),
+    )
+}
+
+/// The skin shader's `#define`s without a model: the numbers it takes.
+fn constant_defines(k: &SkinConstants) -> [(&'static str, String); 3] {
+    [
+        ("NOISE_TILING", float_literal(k.noise_tiling)),
+        ("NOISE_MEAN", float_literal(k.noise_mean)),
+        ("MIN_LENGTH_SQUARED", float_literal(k.min_length_squared)),
+    ]
+}
+
+/// The guarded lines of skin_common.glsl and their unguarded forms: the
+/// accuracy run builds a probe without the guards to prove they change
+/// nothing where the maths is defined (docs/ACCURACY.md, "Guards").
+const GUARDS: [(&str, &str); 3] = [
+    (
+        "return x > 0.0 ? pow(x, p) : (p > 0.0 ? 0.0 : 1.0);",
+        "return pow(x, p);",
+    ),
+    (
+        "return len2 > MIN_LENGTH_SQUARED ? v * inversesqrt(len2) : fallback;",
+        "return v * inversesqrt(len2);",
+    ),
+    (
+        "return len2 > HALF_VECTOR_MIN_LENGTH_SQUARED ? s * inversesqrt(len2) : vec3(0.0);",
+        "return s * inversesqrt(len2);",
+    ),
+];
+
+/// skin_common.glsl with its guards removed; None if a guarded line is no
+/// longer found (the guards changed: update GUARDS).
+pub fn unguarded_common() -> Option<String> {
+    let mut s = SKIN_COMMON.to_string();
+    for (guarded, bare) in GUARDS {
+        if !s.contains(guarded) {
+            return None;
+        }
+        s = s.replace(guarded, bare);
+    }
+    Some(s)
+}
+
+/// The accuracy probe (shaders/probe.vert, probe.frag) for one model, with
+/// skin_common.glsl as given (`common`: [`SKIN_COMMON`] or [`unguarded_common`]).
+pub fn probe_sources(
+    dialect: Dialect,
+    model_define: &str,
+    k: &SkinConstants,
+    common: &str,
+) -> (String, String) {
+    let mut defines = vec![(model_define, "1".to_string())];
+    defines.extend(constant_defines(k));
+    (
+        assemble(dialect, Stage::Vertex, &[], &[PROBE_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &defines,
+            &[common, SKIN_MODELS, PROBE_FRAG],
+        ),
+    )
+}
+
+/// The head-frame capture: skin.vert unchanged, shaders/capture.frag.
+pub fn capture_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) {
+    let defines = constant_defines(k);
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        assemble(dialect, Stage::Fragment, &defines, &[CAPTURE_FRAG]),
+    )
+}
+
 /// Every program the sample builds, for validation: (name, vertex, fragment).
 pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String, String)> {
     let mut out = Vec::new();
@@ -158,6 +311,25 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         let (vs, fs) = skin_sources(dialect, model, k);
         out.push((format!("skin-{model}"), vs, fs));
     }
+    for (name, switches) in PAPER_PERMUTATIONS {
+        let defines = permutation_defines(switches, [1.0, 1.0]);
+        let (vs, fs) = skin_permutation_sources(dialect, SKIN_MODEL_DEFINES[0], &defines, k);
+        out.push((format!("skin-paper-{name}"), vs, fs));
+    }
+    for (name, frag) in BASELINES {
+        let (vs, fs) = baseline_sources(dialect, frag, k);
+        out.push((format!("baseline-{name}"), vs, fs));
+    }
+    for model in SKIN_MODEL_DEFINES {
+        let (vs, fs) = probe_sources(dialect, model, k, SKIN_COMMON);
+        out.push((format!("probe-{model}"), vs, fs));
+        if let Some(bare) = unguarded_common() {
+            let (vs, fs) = probe_sources(dialect, model, k, &bare);
+            out.push((format!("probe-unguarded-{model}"), vs, fs));
+        }
+    }
+    let (vs, fs) = capture_sources(dialect, k);
+    out.push(("capture".to_string(), vs, fs));
     for (name, vs, fs) in [
         ("marker", MARKER_VERT, MARKER_FRAG),
         ("hud", HUD_VERT, HUD_FRAG),
@@ -184,6 +356,34 @@ mod tests {
                 assert!(src.contains("#define X 1\n"));
             }
         }
+    }
+
+    #[test]
+    fn no_switch_is_the_full_shader_and_switches_become_defines() {
+        let k = SkinConstants {
+            noise_tiling: 4.0,
+            noise_mean: 0.5,
+            min_length_squared: 1e-30,
+        };
+        let d = Dialect::Es100;
+        assert_eq!(
+            skin_sources(d, "MODEL_PAPER", &k),
+            skin_permutation_sources(d, "MODEL_PAPER", &[], &k)
+        );
+        let defs = permutation_defines(&["BAKED_LAYERS", "LIGHT_COLOR_FIXED"], [2.0, 0.5]);
+        let (_, fs) = skin_permutation_sources(d, "MODEL_PAPER", &defs, &k);
+        assert!(fs.contains("#define BAKED_LAYERS 1\n"));
+        assert!(fs.contains("#define BAKE_K_SCALE 2.0\n"));
+        assert!(fs.contains("#define LIGHT_COLOR_FIXED vec3("));
+        let names: Vec<_> = all_programs(d, &k).into_iter().map(|p| p.0).collect();
+        assert!(names.iter().any(|n| n == "skin-paper-fast"));
+        assert!(names.iter().any(|n| n == "baseline-blinn"));
+    }
+
+    #[test]
+    fn the_guards_can_be_removed() {
+        let bare = unguarded_common().expect("skin_common.glsl guards changed: update GUARDS");
+        assert!(!bare.contains("> 0.0 ? pow") && !bare.contains("MIN_LENGTH_SQUARED ?"));
     }
 
     #[test]

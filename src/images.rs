@@ -113,7 +113,7 @@ pub fn decode_image(bytes: &[u8], name: &Path) -> Result<Image, LoadError> {
     reader.limits(limits);
     let decoded = reader
         .decode()
-        .map_err(|e| error(format!("cannot decode: {e}")))?;
+        .map_err(|e| error(format!("cannot decode: {}", one_line(&e.to_string()))))?;
     // to_rgba8 widens grey and RGB, and rounds 16-bit channels to 8.
     let mut rgba = decoded.to_rgba8();
     image::imageops::flip_vertical_in_place(&mut rgba);
@@ -126,6 +126,13 @@ pub fn decode_image(bytes: &[u8], name: &Path) -> Result<Image, LoadError> {
         height,
         rgba: rgba.into_raw(),
     })
+}
+
+/// The decoder's message on one line: some of the `image` crate's errors
+/// end in or contain a newline (a truncated JPEG's "Not enough bytes ...\n",
+/// found by tests/fuzz.rs), and a loader error must be one line on stderr.
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
 /// Shrinks `img` by a box filter until neither side exceeds `max_size`

@@ -6,8 +6,10 @@
 
 pub mod accuracy;
 pub mod assets;
+pub mod bake;
 pub mod bench;
 pub mod camera;
+pub mod chart;
 pub mod cli;
 pub mod clock;
 pub mod controls;
@@ -22,11 +24,14 @@ pub mod light;
 pub mod load;
 pub mod mesh;
 pub mod noise;
+pub mod obj;
 pub mod path;
+pub mod reference;
 pub mod screenshot;
 pub mod shading;
 pub mod soak;
 pub mod stats;
 pub mod tangents;
+pub mod visibility;
 
 pub mod gpu;

@@ -1,40 +1,88 @@
 //! skin-sample: starts things. Parse the options, load the head (so bad
 //! input is reported before any window opens), then hand over to the Stage.
+//! On the web the options come from the page URL's query (see [`web`]).
 
+use miniquad::conf::WebGLVersion;
 use skin_sample::cli::{self, Command, Options};
 use skin_sample::clock::Clock;
 use skin_sample::gpu::stage::Stage;
-use skin_sample::{accuracy, bench, load, screenshot, soak};
+use skin_sample::load;
+#[cfg(not(target_arch = "wasm32"))]
+use skin_sample::{accuracy, bench, screenshot, soak};
 
+#[cfg(not(target_arch = "wasm32"))]
 fn fail(msg: &str) -> ! {
     eprintln!("skin-sample: {msg}");
     std::process::exit(1);
 }
 
+/// The web has no process to exit: the message goes to the console and the
+/// page, and the module stops (a trap) so nothing half-built runs on.
+#[cfg(target_arch = "wasm32")]
+fn fail(msg: &str) -> ! {
+    web::error(&format!("skin-sample: {msg}"));
+    std::process::abort();
+}
+
+/// A command-line mistake: exit status 2, as the usage text says.
+#[cfg(not(target_arch = "wasm32"))]
+fn usage_error(msg: &str) -> ! {
+    eprintln!("skin-sample: {msg}");
+    std::process::exit(2);
+}
+
+#[cfg(target_arch = "wasm32")]
+fn usage_error(msg: &str) -> ! {
+    fail(msg)
+}
+
+/// The arguments, and the WebGL version (used on the web only).
+#[cfg(not(target_arch = "wasm32"))]
+fn arguments() -> (Vec<String>, WebGLVersion) {
+    (std::env::args().skip(1).collect(), WebGLVersion::default())
+}
+
+#[cfg(target_arch = "wasm32")]
+fn arguments() -> (Vec<String>, WebGLVersion) {
+    web::arguments(&web::query())
+}
+
 fn main() {
     let clock = Clock::start();
-    let opts: Options = match cli::parse(std::env::args().skip(1)) {
-        Ok(Command::Run(o)) => o,
+    let (args, webgl_version) = arguments();
+    let opts: Options = match cli::parse(args) {
+        Ok(Command::Run(o)) => *o,
         Ok(Command::Help) => {
             print!("{}", cli::USAGE);
             return;
         }
+        #[cfg(not(target_arch = "wasm32"))]
         Ok(Command::Accuracy(args)) => return accuracy::main(args).unwrap_or_else(|e| fail(&e)),
+        #[cfg(not(target_arch = "wasm32"))]
         Ok(Command::Bench(args)) => return bench::main(args).unwrap_or_else(|e| fail(&e)),
+        #[cfg(not(target_arch = "wasm32"))]
         Ok(Command::Soak(args)) => return soak::main(args).unwrap_or_else(|e| fail(&e)),
-        Err(e) => {
-            eprintln!("skin-sample: {e}");
-            std::process::exit(2);
-        }
+        #[cfg(target_arch = "wasm32")]
+        Ok(_) => fail("accuracy, bench and soak run on the desktop only"),
+        Err(e) => usage_error(&e),
     };
+    #[cfg(not(target_arch = "wasm32"))]
     if let Some(p) = &opts.screenshot {
         if let Err(e) = screenshot::check_target(p) {
             fail(&e);
         }
     }
+    #[cfg(target_arch = "wasm32")]
+    if let Err(e) = web::check_options(&opts) {
+        usage_error(&e);
+    }
     let head = load::head(&opts).unwrap_or_else(|e| fail(&e));
     for note in &head.notes {
         eprintln!("note: {note}");
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Some(path) = &opts.write_layers {
+        return screenshot::write_layer_sheet(path, &head).unwrap_or_else(|e| fail(&e));
     }
     let conf = miniquad::conf::Conf {
         window_title: "Skin sample: Maj's real-time skin shader".to_string(),
@@ -43,12 +91,274 @@ fn main() {
         high_dpi: false,
         platform: miniquad::conf::Platform {
             swap_interval: Some(if opts.vsync { 1 } else { 0 }),
+            webgl_version,
+            // Frames that need no work are not drawn (src/gpu/stage.rs):
+            // the loop waits for events unless the Stage asks for an update.
+            // A `--frames` run draws every frame and needs no asking.
+            blocking_event_loop: opts.frames.is_none(),
             ..Default::default()
         },
         ..Default::default()
     };
     miniquad::start(conf, move || match Stage::new(head, &opts, clock) {
-        Ok(stage) => Box::new(stage),
+        Ok(stage) => Box::new(stage.with_alloc_counter(counting::allocations)),
         Err(e) => fail(&e),
     });
+}
+
+/// The web side: options from the page URL's query, messages to the page.
+/// The JavaScript half is web/skin_web.js. Plain string work is tested on
+/// the desktop too.
+#[cfg(any(target_arch = "wasm32", test))]
+mod web {
+    use miniquad::conf::WebGLVersion;
+    use skin_sample::cli::Options;
+
+    /// Query keys that are options without a value (`?still` or `?still=1`).
+    const FLAGS: [&str; 3] = ["still", "no-hud", "vsync"];
+    /// The web-only option: `--webgl 1|2` (`?webgl=1`) forces a WebGL
+    /// version; without it the page takes WebGL2 where the browser has it.
+    const WEBGL_OPTION: &str = "--webgl";
+
+    /// `?frames=30&still=1&size=320x180` as the command line
+    /// `--frames 30 --still --size 320x180`, so src/cli.rs parses both.
+    pub fn query_arguments(query: &str) -> Vec<String> {
+        let mut args = Vec::new();
+        for pair in query.trim_start_matches('?').split('&') {
+            if pair.is_empty() {
+                continue;
+            }
+            let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
+            let (key, value) = (percent_decode(key), percent_decode(value));
+            if FLAGS.contains(&key.as_str()) {
+                if value != "0" {
+                    args.push(format!("--{key}"));
+                }
+            } else {
+                args.push(format!("--{key}"));
+                args.push(value);
+            }
+        }
+        args
+    }
+
+    /// URL query decoding: `+` is a space, `%XX` a byte; a broken escape
+    /// stays as written (the option parser then names it).
+    fn percent_decode(s: &str) -> String {
+        let b = s.as_bytes();
+        let mut out = Vec::with_capacity(b.len());
+        let mut i = 0;
+        while i < b.len() {
+            let hex = |c: u8| (c as char).to_digit(16);
+            match b[i] {
+                b'+' => out.push(b' '),
+                b'%' if i + 2 < b.len() => match (hex(b[i + 1]), hex(b[i + 2])) {
+                    (Some(h), Some(l)) => {
+                        out.push((h * 16 + l) as u8);
+                        i += 2;
+                    }
+                    _ => out.push(b'%'),
+                },
+                c => out.push(c),
+            }
+            i += 1;
+        }
+        String::from_utf8_lossy(&out).into_owned()
+    }
+
+    /// The query as arguments for src/cli.rs, less the web-only `--webgl`,
+    /// and the WebGL version: the one asked for, else WebGL2 where the
+    /// browser has it (GLSL 300 es), else WebGL1 (GLSL 100).
+    pub fn arguments(query: &str) -> (Vec<String>, WebGLVersion) {
+        let mut args = Vec::new();
+        let mut forced = None;
+        let mut it = query_arguments(query).into_iter();
+        while let Some(a) = it.next() {
+            if a == WEBGL_OPTION {
+                forced = it.next();
+            } else {
+                args.push(a);
+            }
+        }
+        let version = match forced.as_deref() {
+            Some("1") => WebGLVersion::WebGL1,
+            Some("2") => WebGLVersion::WebGL2,
+            Some(v) => {
+                // Reported like any option mistake, before a context exists.
+                args = vec![format!("--webgl={v}: expected 1 or 2")];
+                WebGLVersion::WebGL1
+            }
+            None if has_webgl2() => WebGLVersion::WebGL2,
+            None => WebGLVersion::WebGL1,
+        };
+        (args, version)
+    }
+
+    /// What the web build cannot do: files and screenshots.
+    pub fn check_options(o: &Options) -> Result<(), String> {
+        if o.head.is_some() || o.epidermal.is_some() || o.subdermal.is_some() {
+            return Err("--head and the texture options: the web build shows the \
+                        built-in head (it reads no files)"
+                .into());
+        }
+        if o.screenshot.is_some() {
+            return Err("--screenshot: desktop only (on the web, screenshot the canvas)".into());
+        }
+        Ok(())
+    }
+
+    /// The version of web/skin_web.js this build expects: miniquad's
+    /// plugin loader compares the two and logs an error when they differ.
+    #[cfg(target_arch = "wasm32")]
+    #[no_mangle]
+    pub extern "C" fn skin_web_crate_version() -> u32 {
+        1
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    extern "C" {
+        fn skin_web_query_len() -> usize;
+        fn skin_web_query_write(dst: *mut u8, len: usize);
+        fn skin_web_has_webgl2() -> bool;
+        fn skin_web_error(msg: *const u8, len: usize);
+    }
+
+    /// The page URL's query string (`location.search`).
+    #[cfg(target_arch = "wasm32")]
+    pub fn query() -> String {
+        // SAFETY: the import writes exactly `len` bytes into the buffer.
+        unsafe {
+            let len = skin_web_query_len();
+            let mut buf = vec![0u8; len];
+            skin_web_query_write(buf.as_mut_ptr(), len);
+            String::from_utf8_lossy(&buf).into_owned()
+        }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn has_webgl2() -> bool {
+        // SAFETY: a plain query into web/skin_web.js.
+        unsafe { skin_web_has_webgl2() }
+    }
+
+    /// The desktop tests: as a browser without WebGL2.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn has_webgl2() -> bool {
+        false
+    }
+
+    /// console.error and a line on the page.
+    #[cfg(target_arch = "wasm32")]
+    pub fn error(msg: &str) {
+        // SAFETY: the import copies the bytes before returning.
+        unsafe { skin_web_error(msg.as_ptr(), msg.len()) }
+    }
+
+    #[cfg(test)]
+    mod tests {
+        use super::*;
+
+        fn strings(v: &[&str]) -> Vec<String> {
+            v.iter().map(|s| s.to_string()).collect()
+        }
+
+        #[test]
+        fn query_becomes_the_command_line() {
+            let q = "?frames=30&still=1&camera=0.45,0.1,560&light=0.8%2C0.5%2C450\
+                     &size=320x180&model=paper&no-hud&vsync=0&webgl=1";
+            assert_eq!(
+                query_arguments(q),
+                strings(&[
+                    "--frames",
+                    "30",
+                    "--still",
+                    "--camera",
+                    "0.45,0.1,560",
+                    "--light",
+                    "0.8,0.5,450",
+                    "--size",
+                    "320x180",
+                    "--model",
+                    "paper",
+                    "--no-hud",
+                    "--webgl",
+                    "1"
+                ])
+            );
+            let (rest, version) = arguments(q);
+            assert!(matches!(version, WebGLVersion::WebGL1));
+            assert!(!rest.iter().any(|a| a.contains("webgl")));
+            assert!(skin_sample::cli::parse(rest).is_ok());
+            assert!(matches!(arguments("?webgl=2").1, WebGLVersion::WebGL2));
+            // Without a choice: WebGL2 where the browser has it (here: not).
+            assert!(matches!(arguments("").1, WebGLVersion::WebGL1));
+            let bad = skin_sample::cli::parse(arguments("?webgl=3").0).unwrap_err();
+            assert!(bad.contains("--webgl=3"), "{bad}");
+        }
+
+        #[test]
+        fn files_and_screenshots_are_refused() {
+            for q in ["?head=a.obj", "?frames=1&screenshot=a.png"] {
+                let Ok(skin_sample::cli::Command::Run(o)) = skin_sample::cli::parse(arguments(q).0)
+                else {
+                    panic!("{q}: not a run");
+                };
+                assert!(check_options(&o).is_err(), "{q}");
+            }
+            assert!(check_options(&Options::default()).is_ok());
+        }
+
+        #[test]
+        fn odd_queries_reach_the_parser_as_written() {
+            assert!(query_arguments("").is_empty());
+            assert!(query_arguments("?").is_empty());
+            assert_eq!(query_arguments("?model=a%2"), strings(&["--model", "a%2"]));
+            assert_eq!(
+                query_arguments("?model=%zz+x"),
+                strings(&["--model", "%zz x"])
+            );
+            // A value-taking key without a value: the parser names it.
+            let e = skin_sample::cli::parse(query_arguments("?frames")).unwrap_err();
+            assert!(e.contains("--frames"), "{e}");
+        }
+    }
+}
+
+/// A counting global allocator (issue 5): the `--frames` summary reports the
+/// heap allocations of its steady-state frames (`steady_allocs`), which
+/// tests/alloc.rs holds at zero. One relaxed atomic add per allocation.
+mod counting {
+    use std::alloc::{GlobalAlloc, Layout, System};
+    use std::sync::atomic::{AtomicU64, Ordering};
+
+    pub struct Counting;
+
+    static ALLOCATIONS: AtomicU64 = AtomicU64::new(0);
+
+    // SAFETY: forwards every call to the system allocator unchanged.
+    unsafe impl GlobalAlloc for Counting {
+        unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            System.alloc(layout)
+        }
+        unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            System.alloc_zeroed(layout)
+        }
+        unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+            ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+            System.realloc(ptr, layout, new_size)
+        }
+        unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+            System.dealloc(ptr, layout)
+        }
+    }
+
+    #[global_allocator]
+    static GLOBAL: Counting = Counting;
+
+    /// Allocations (and reallocations) since the process started.
+    pub fn allocations() -> u64 {
+        ALLOCATIONS.load(Ordering::Relaxed)
+    }
 }

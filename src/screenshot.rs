@@ -2,6 +2,9 @@
 
 use std::path::Path;
 
+use crate::assets::HeadAssets;
+use crate::images::{downscale_to_fit, Image};
+
 /// Checks, before any rendering, that a screenshot can be written there:
 /// the folder exists and no file is in the way.
 pub fn check_target(path: &Path) -> Result<(), String> {
@@ -46,4 +49,31 @@ pub fn write_png(path: &Path, width: u32, height: u32, rgba: &[u8]) -> Result<()
         image::ExtendedColorType::Rgba8,
     )
     .map_err(|e| format!("{}: {e}", path.display()))
+}
+
+/// Each layer's side in the sheet, texels: large enough to see the filters.
+pub const LAYER_SHEET_SIDE_PX: u32 = 512;
+
+/// The three painted layers side by side (dermal, epidermal, sub-dermal),
+/// each scaled to fit [`LAYER_SHEET_SIDE_PX`]: what the layer filters did.
+pub fn write_layer_sheet(path: &Path, head: &HeadAssets) -> Result<(), String> {
+    check_target(path)?;
+    let side = LAYER_SHEET_SIDE_PX;
+    let layers: Vec<Image> = [&head.dermal, &head.epidermal, &head.subdermal]
+        .iter()
+        .map(|img| downscale_to_fit((*img).clone(), side))
+        .collect();
+    let (w, h) = (side * 3, side);
+    let mut rgba = vec![0u8; (w * h * 4) as usize];
+    for (k, img) in layers.iter().enumerate() {
+        for y in 0..img.height.min(h) {
+            for x in 0..img.width.min(side) {
+                let src = ((y * img.width + x) * 4) as usize;
+                let dst = ((y * w + k as u32 * side + x) * 4) as usize;
+                rgba[dst..dst + 4].copy_from_slice(&img.rgba[src..src + 4]);
+            }
+        }
+    }
+    // Image rows are bottom-up, as write_png expects.
+    write_png(path, w, h, &rgba)
 }

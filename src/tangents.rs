@@ -264,7 +264,12 @@ impl Frame {
     /// parallel to the normal, or the sides cancelled) the bitangent gives it,
     /// and failing that any direction in the tangent plane does.
     fn orthonormal(&self, n: Vec3, side_sign: f32) -> Vec4 {
-        let from_tangent = unit(self.tangent - n * n.dot(self.tangent));
+        // Twice: when the sum is nearly parallel to n, one pass leaves a
+        // rounding error along n far above f32 epsilon (a 1.6e-4 dot product
+        // found by tests/fuzz.rs); a second pass removes it ("twice is
+        // enough", Kahan, in Parlett, The Symmetric Eigenvalue Problem, 1980).
+        let project = |t: Vec3| unit(t - n * n.dot(t));
+        let from_tangent = project(self.tangent).and_then(project);
         let from_bitangent = || unit(self.bitangent.cross(n) * side_sign);
         let t = from_tangent
             .or_else(from_bitangent)

@@ -654,17 +654,20 @@ fn index() -> impl Strategy<Value = String> {
 }
 
 fn corner() -> impl Strategy<Value = String> {
-    (
-        index(),
-        proptest::option::of(index()),
-        proptest::option::of(index()),
-    )
-        .prop_map(|(v, vt, vn)| match (vt, vn) {
-            (None, None) => v,
-            (Some(vt), None) => format!("{v}/{vt}"),
-            (vt, Some(vn)) => format!("{v}/{}/{vn}", vt.unwrap_or_default()),
-        })
+    prop_oneof![
+        6 => index(),
+        2 => (index(), index()).prop_map(|(v, vt)| format!("{v}/{vt}")),
+        2 => (index(), index()).prop_map(|(v, vn)| format!("{v}//{vn}")),
+        2 => (index(), index(), index()).prop_map(|(v, vt, vn)| format!("{v}/{vt}/{vn}")),
+        1 => "[0-9/]{0,6}",
+    ]
 }
+
+/// Eight good v, vt and vn lines that half the generated files start with,
+/// so their faces have something to index.
+const PRELUDE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+vt 0 0\nvt 1 0\nvt 1 1\nvt 0 1\nvt 0.5 0\nvt 0 0.5\nvt 0.5 0.5\nvt 1 0.5\n\
+vn 0 0 1\nvn 0 1 0\nvn 1 0 0\nvn 0 0 -1\nvn 0 -1 0\nvn -1 0 0\nvn 0.6 0.8 0\nvn 0 0.6 0.8\n";
 
 fn obj_line() -> impl Strategy<Value = String> {
     let numbers = |n: std::ops::Range<usize>| proptest::collection::vec(number(), n);
@@ -691,10 +694,13 @@ fn obj_line() -> impl Strategy<Value = String> {
 
 fn obj_text() -> impl Strategy<Value = Vec<u8>> {
     (
+        prop_oneof![Just(""), Just(PRELUDE)],
         proptest::collection::vec(obj_line(), 0..48),
         prop_oneof![Just("\n"), Just("\r\n"), Just("\r")],
     )
-        .prop_map(|(lines, end)| lines.join(end).into_bytes())
+        .prop_map(|(prelude, lines, end)| {
+            (prelude.replace('\n', end) + &lines.join(end)).into_bytes()
+        })
 }
 
 fn special_f32() -> impl Strategy<Value = f32> {

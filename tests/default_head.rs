@@ -266,11 +266,18 @@ fn area_percentile(values: &mut [(f32, f32)], share: f32) -> f32 {
 
 #[test]
 fn uv_stretch_is_small() {
-    // Bounds a little above what the layout measures (see the report in
-    // each message), so a regression in the unwrap shows.
-    const ANISO_P95: f32 = 1.6;
-    const DENSITY_P05: f32 = 0.55;
-    const DENSITY_P95: f32 = 1.6;
+    // Measured on this layout: anisotropy (larger over smaller singular
+    // value of the mm -> uv map) median 1.51, 95th percentile 2.71 by area;
+    // texel density relative to the mean 0.83 .. 1.37 (5th .. 95th). The
+    // first layout measured 1.34 / 1.85 / 0.90 .. 1.16; the reshaped jaw and
+    // the neck that leans forward (a truer silhouette) cost that much, most
+    // of it at the nape, where the band's rows shorten from skull to neck,
+    // and under the jaw. The bounds sit a little above the measurement, so
+    // a further regression in the unwrap shows.
+    const ANISO_MEDIAN: f32 = 1.6;
+    const ANISO_P95: f32 = 2.9;
+    const DENSITY_P05: f32 = 0.8;
+    const DENSITY_P95: f32 = 1.45;
     let s = stretch(&mesh());
     let mut aniso: Vec<(f32, f32)> = s.iter().map(|&(_, a, w)| (a, w)).collect();
     let mut density: Vec<(f32, f32)> = s.iter().map(|&(d, _, w)| (d, w)).collect();
@@ -279,6 +286,10 @@ fn uv_stretch_is_small() {
     let d95 = area_percentile(&mut density, 0.95);
     let a50 = area_percentile(&mut aniso, 0.5);
     eprintln!("anisotropy median {a50}, p95 {a95}; density p05 {d05}, p95 {d95}");
+    assert!(
+        a50 < ANISO_MEDIAN,
+        "half the area has anisotropy below {a50}"
+    );
     assert!(
         a95 < ANISO_P95,
         "95% of the area has anisotropy below {a95}"

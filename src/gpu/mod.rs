@@ -2,10 +2,14 @@
 //! the same shape: its sources, `meta()`, and a `#[repr(C)] Uniforms` whose
 //! fields follow the uniform layout order.
 
+pub mod accuracy;
+pub mod bench;
 pub mod context;
+pub mod glcheck;
 pub mod hud;
 pub mod marker;
 pub mod skin;
+pub mod soak;
 pub mod stage;
 pub mod textures;
 pub mod timer;

@@ -1,17 +1,20 @@
 //! The skin program (shaders/skin.vert, skin.frag): one pipeline per shading
-//! model, built at start-up and cached, so no frame ever compiles a shader.
+//! model and permutation (src/glsl.rs), built at start-up and cached, so no
+//! frame ever compiles a shader.
 
 use glam::{Mat4, Vec3};
 use miniquad::{
     Bindings, BufferLayout, BufferSource, BufferType, BufferUsage, Comparison, CullFace, Pipeline,
-    PipelineParams, RenderingBackend, ShaderMeta, ShaderSource, UniformBlockLayout, UniformDesc,
-    UniformType, UniformsSource, VertexAttribute, VertexFormat,
+    PipelineParams, RenderingBackend, ShaderMeta, ShaderSource, TextureId, UniformBlockLayout,
+    UniformDesc, UniformType, UniformsSource, VertexAttribute, VertexFormat,
 };
 
 use crate::assets::HeadAssets;
+use crate::bake::{self, Storage};
 use crate::glsl::{self, Dialect, SkinConstants};
 use crate::gpu::textures::{self, Sampling};
-use crate::shading::{self, Model};
+use crate::shading::{self, Model, LIGHT_COLOR, PAPER_MATERIAL};
+use crate::visibility;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -90,54 +93,170 @@ pub fn vertices(head: &HeadAssets) -> Vec<SkinVertex> {
         .collect()
 }
 
+/// Which pipeline: a model, a permutation of src/glsl.rs PAPER_PERMUTATIONS
+/// ("full" for the corrected model), and whether back faces are culled.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Key {
+    pub model: Model,
+    pub permutation: &'static str,
+    pub cull_back: bool,
+}
+
+impl Key {
+    pub const fn new(model: Model, permutation: &'static str) -> Key {
+        Key {
+            model,
+            permutation,
+            cull_back: true,
+        }
+    }
+}
+
+/// The textures a pipeline reads: the head's five, or one of the bakes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum TexSet {
+    Exact,
+    Baked(Storage),
+}
+
+fn tex_set(permutation: &str) -> TexSet {
+    match permutation {
+        "fast" => TexSet::Baked(Storage::Sqrt),
+        "baked-linear8" => TexSet::Baked(Storage::Linear),
+        _ => TexSet::Exact,
+    }
+}
+
+/// The permutation that draws `model` when the scene asks for nothing else:
+/// the exact shader with the specular early out (same image), without the
+/// normal-map fetch for a head that has none.
+pub fn default_key(model: Model, head_has_normal_map: bool) -> Key {
+    match (model, head_has_normal_map) {
+        (Model::Paper, true) => Key::new(model, "early-out"),
+        (Model::Paper, false) => Key::new(model, "early-out-flat"),
+        (Model::Corrected, _) => Key::new(model, "full"),
+    }
+}
+
+/// Whether the head has a real normal map (not the flat 1x1 stand-in).
+pub fn has_normal_map(head: &HeadAssets) -> bool {
+    !(head.normal.width == 1 && head.normal.height == 1 && head.normal.rgba[..3] == [128, 128, 255])
+}
+
+pub const ATTRIBUTES: [(&str, VertexFormat); 4] = [
+    ("in_pos", VertexFormat::Float3),
+    ("in_normal", VertexFormat::Float3),
+    ("in_uv", VertexFormat::Float2),
+    ("in_tangent", VertexFormat::Float4),
+];
+
+/// A pipeline over the skin vertex layout, depth-tested.
+pub fn new_pipeline(
+    ctx: &mut dyn RenderingBackend,
+    vs: &str,
+    fs: &str,
+    cull_back: bool,
+    label: &str,
+) -> Result<Pipeline, String> {
+    let shader = ctx
+        .new_shader(
+            ShaderSource::Glsl {
+                vertex: vs,
+                fragment: fs,
+            },
+            meta(),
+        )
+        .map_err(|e| format!("{label}: {e:?}"))?;
+    let attrs: Vec<VertexAttribute> = ATTRIBUTES
+        .iter()
+        .map(|(n, f)| VertexAttribute::new(n, *f))
+        .collect();
+    Ok(ctx.new_pipeline(
+        &[BufferLayout::default()],
+        &attrs,
+        shader,
+        PipelineParams {
+            depth_test: Comparison::LessOrEqual,
+            depth_write: true,
+            cull_face: if cull_back {
+                CullFace::Back
+            } else {
+                CullFace::Nothing
+            },
+            ..Default::default()
+        },
+    ))
+}
+
 pub struct Skin {
-    pipelines: Vec<(Model, Pipeline)>,
-    bindings: Bindings,
+    /// Built at start-up and cached: no frame ever compiles a shader.
+    pipelines: Vec<(Key, Pipeline)>,
+    /// (textures, level of detail) -> bindings.
+    bindings: Vec<(TexSet, bool, Bindings)>,
     index_count: i32,
+    lod_index_count: Option<i32>,
+    defaults: [Key; 2],
 }
 
 impl Skin {
+    /// The pipelines the app uses: each model's default permutation, and
+    /// the decimated mesh for when the head is small on screen.
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
     ) -> Result<Skin, String> {
+        let n = has_normal_map(head);
+        let keys = Model::ALL.map(|m| default_key(m, n));
+        Skin::with_keys(ctx, dialect, head, &keys, true)
+    }
+
+    /// Builds a pipeline for each of `keys`, baking the textures the baked
+    /// permutations read (src/bake.rs), and with `lod` the decimated index
+    /// buffer.
+    pub fn with_keys(
+        ctx: &mut dyn RenderingBackend,
+        dialect: Dialect,
+        head: &HeadAssets,
+        keys: &[Key],
+        lod: bool,
+    ) -> Result<Skin, String> {
         let k = constants();
+        let mut sets: Vec<(TexSet, Vec<TextureId>, [f32; 2])> = Vec::new();
         let mut pipelines = Vec::new();
-        for model in Model::ALL {
-            let (vs, fs) = glsl::skin_sources(dialect, model.define(), &k);
-            let shader = ctx
-                .new_shader(
-                    ShaderSource::Glsl {
-                        vertex: &vs,
-                        fragment: &fs,
-                    },
-                    meta(),
-                )
-                .map_err(|e| {
-                    format!(
-                        "skin shader ({}, GLSL {}): {e:?}",
-                        model.name(),
-                        dialect.name()
-                    )
-                })?;
-            let pipeline = ctx.new_pipeline(
-                &[BufferLayout::default()],
-                &[
-                    VertexAttribute::new("in_pos", VertexFormat::Float3),
-                    VertexAttribute::new("in_normal", VertexFormat::Float3),
-                    VertexAttribute::new("in_uv", VertexFormat::Float2),
-                    VertexAttribute::new("in_tangent", VertexFormat::Float4),
-                ],
-                shader,
-                PipelineParams {
-                    depth_test: Comparison::LessOrEqual,
-                    depth_write: true,
-                    cull_face: CullFace::Back,
-                    ..Default::default()
-                },
+        for key in keys {
+            let set = tex_set(key.permutation);
+            if !sets.iter().any(|(s, _, _)| *s == set) {
+                sets.push(match set {
+                    TexSet::Exact => (set, exact_textures(ctx, head), [1.0, 1.0]),
+                    TexSet::Baked(storage) => {
+                        let b = bake::bake_paper(head, &PAPER_MATERIAL, LIGHT_COLOR, storage);
+                        let lit = textures::upload(ctx, &b.lit, Sampling::Trilinear);
+                        let constant = textures::upload(ctx, &b.constant, Sampling::Trilinear);
+                        let noise = textures::upload(ctx, &head.noise, Sampling::BilinearRepeat);
+                        (set, vec![lit, constant, constant, lit, noise], b.scales)
+                    }
+                });
+            }
+            let scales = sets.iter().find(|(s, _, _)| *s == set).map(|s| s.2);
+            let (vs, fs) = match key.model {
+                Model::Corrected => glsl::skin_sources(dialect, key.model.define(), &k),
+                Model::Paper => {
+                    let (_, switches) = glsl::PAPER_PERMUTATIONS
+                        .iter()
+                        .find(|(name, _)| *name == key.permutation)
+                        .ok_or_else(|| format!("no skin permutation '{}'", key.permutation))?;
+                    let defines = glsl::permutation_defines(switches, scales.unwrap_or([1.0, 1.0]));
+                    glsl::skin_permutation_sources(dialect, key.model.define(), &defines, &k)
+                }
+            };
+            let label = format!(
+                "skin shader ({} {}, GLSL {})",
+                key.model.name(),
+                key.permutation,
+                dialect.name()
             );
-            pipelines.push((model, pipeline));
+            pipelines.push((*key, new_pipeline(ctx, &vs, &fs, key.cull_back, &label)?));
         }
         let verts = vertices(head);
         let vb = ctx.new_buffer(
@@ -145,38 +264,108 @@ impl Skin {
             BufferUsage::Immutable,
             BufferSource::slice(&verts),
         );
-        let ib = ctx.new_buffer(
-            BufferType::IndexBuffer,
-            BufferUsage::Immutable,
-            BufferSource::slice(&head.mesh.indices),
-        );
-        let images = vec![
-            textures::upload(ctx, &head.dermal, Sampling::Trilinear),
-            textures::upload(ctx, &head.epidermal, Sampling::Trilinear),
-            textures::upload(ctx, &head.subdermal, Sampling::Trilinear),
-            textures::upload(ctx, &head.normal, Sampling::Trilinear),
-            textures::upload(ctx, &head.noise, Sampling::BilinearRepeat),
-        ];
+        let index_buffer = |ctx: &mut dyn RenderingBackend, idx: &[u32]| {
+            ctx.new_buffer(
+                BufferType::IndexBuffer,
+                BufferUsage::Immutable,
+                BufferSource::slice(idx),
+            )
+        };
+        let ib = index_buffer(ctx, &head.mesh.indices);
+        let lod_indices = lod.then(|| {
+            let s = visibility::bounding_sphere(&head.mesh.positions);
+            bake::decimate(&head.mesh, s.radius)
+        });
+        let lod_ib = lod_indices.as_ref().map(|i| index_buffer(ctx, i));
+        let mut bindings = Vec::new();
+        for (set, images, _) in &sets {
+            for (is_lod, buffer) in [(false, Some(ib)), (true, lod_ib)] {
+                if let Some(index_buffer) = buffer {
+                    bindings.push((
+                        *set,
+                        is_lod,
+                        Bindings {
+                            vertex_buffers: vec![vb],
+                            index_buffer,
+                            images: images.clone(),
+                        },
+                    ));
+                }
+            }
+        }
+        let n = has_normal_map(head);
         Ok(Skin {
             pipelines,
-            bindings: Bindings {
-                vertex_buffers: vec![vb],
-                index_buffer: ib,
-                images,
-            },
+            bindings,
             index_count: head.mesh.indices.len() as i32,
+            lod_index_count: lod_indices.map(|i| i.len() as i32),
+            defaults: Model::ALL.map(|m| default_key(m, n)),
         })
     }
 
+    /// The head's own five textures and the full mesh, for other programs
+    /// on the same mesh (the benchmark's baselines).
+    pub fn exact_bindings(&self) -> Option<&Bindings> {
+        self.bindings
+            .iter()
+            .find(|(s, lod, _)| *s == TexSet::Exact && !lod)
+            .map(|b| &b.2)
+    }
+
+    pub fn index_count(&self) -> i32 {
+        self.index_count
+    }
+
+    /// Triangles of the full and the decimated mesh.
+    pub fn triangle_counts(&self) -> (i32, Option<i32>) {
+        (self.index_count / 3, self.lod_index_count.map(|n| n / 3))
+    }
+
+    /// Draws with the model's default permutation.
     pub fn draw(&self, ctx: &mut dyn RenderingBackend, model: Model, u: &Uniforms) {
-        let Some((_, pipeline)) = self.pipelines.iter().find(|(m, _)| *m == model) else {
+        self.draw_key(ctx, self.defaults[model as usize], false, u);
+    }
+
+    /// Draws with one pipeline; `lod` picks the decimated mesh where built.
+    /// A key that was not built draws nothing.
+    pub fn draw_key(&self, ctx: &mut dyn RenderingBackend, key: Key, lod: bool, u: &Uniforms) {
+        let Some((_, pipeline)) = self.pipelines.iter().find(|(k, _)| *k == key) else {
             return;
         };
+        let set = tex_set(key.permutation);
+        let lod = lod && self.lod_index_count.is_some();
+        let Some((_, _, bindings)) = self
+            .bindings
+            .iter()
+            .find(|(s, l, _)| *s == set && *l == lod)
+        else {
+            return;
+        };
+        let count = if lod {
+            self.lod_index_count.unwrap_or(self.index_count)
+        } else {
+            self.index_count
+        };
         ctx.apply_pipeline(pipeline);
-        ctx.apply_bindings(&self.bindings);
+        ctx.apply_bindings(bindings);
         ctx.apply_uniforms(UniformsSource::table(u));
-        ctx.draw(0, self.index_count, 1);
+        ctx.draw(0, count, 1);
     }
+
+    /// Draws with the model's default permutation, decimated when `lod`.
+    pub fn draw_lod(&self, ctx: &mut dyn RenderingBackend, model: Model, lod: bool, u: &Uniforms) {
+        self.draw_key(ctx, self.defaults[model as usize], lod, u);
+    }
+}
+
+fn exact_textures(ctx: &mut dyn RenderingBackend, head: &HeadAssets) -> Vec<TextureId> {
+    vec![
+        textures::upload(ctx, &head.dermal, Sampling::Trilinear),
+        textures::upload(ctx, &head.epidermal, Sampling::Trilinear),
+        textures::upload(ctx, &head.subdermal, Sampling::Trilinear),
+        textures::upload(ctx, &head.normal, Sampling::Trilinear),
+        textures::upload(ctx, &head.noise, Sampling::BilinearRepeat),
+    ]
 }
 
 #[cfg(test)]

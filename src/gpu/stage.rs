@@ -1,12 +1,12 @@
 //! The one Stage: owns the GPU resources and the scene, records input in the
 //! event handlers, applies it in `update`, and draws pass by pass.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use glam::{Mat4, Vec3};
 use miniquad::{
     window, EventHandler, KeyCode, KeyMods, MouseButton, PassAction, RenderPass, RenderingBackend,
-    TextureAccess, TextureFormat, TextureId, TextureParams, TouchPhase,
+    TextureFormat, TextureId, TextureParams, TouchPhase,
 };
 
 use crate::assets::HeadAssets;
@@ -15,18 +15,24 @@ use crate::cli::Options;
 use crate::clock::Clock;
 use crate::controls::{Controls, SceneState};
 use crate::gpu::context::{self, GlInfo};
-use crate::gpu::{hud::Hud, marker::Marker, skin, skin::Skin, timer, timer::GpuTimer};
+use crate::gpu::glcheck::GlCheck;
+use crate::gpu::{hud::Hud, marker::Marker, skin, skin::Skin, textures, timer, timer::GpuTimer};
 use crate::hud::HudInfo;
 use crate::light::Light;
 use crate::path;
 use crate::shading::{self, PAPER_MATERIAL};
 use crate::stats::{self, FrameStats, FrameTimes};
+use crate::visibility::{self, Sphere};
 
 /// Behind the head: a dark neutral grey, so silhouettes and the dark side
 /// both read.
 pub const BACKGROUND: (f32, f32, f32, f32) = (0.09, 0.09, 0.1, 1.0);
 /// Frames left out of the `--frames` summary: start-up and warm-up.
 pub const SUMMARY_SKIP_FRAMES: usize = 3;
+/// Frames drawn after the last change before the Stage goes idle: two, so
+/// that both buffers of a double-buffered window hold the final image and a
+/// later swap without a draw shows it.
+pub const IDLE_REDRAWS: u32 = 2;
 
 /// A `--frames N` run: the fixed path, a summary, an optional screenshot.
 struct Scripted {
@@ -65,6 +71,63 @@ pub struct Stage {
     frame_start: f64,
     startup_ms: Option<f64>,
     renderer_label: String,
+    /// Frames that need no work (issue 5): the scene and window size last
+    /// drawn, and how many more frames to draw before going idle.
+    last_drawn: Option<(SceneState, (f32, f32))>,
+    redraws_left: u32,
+    idle: bool,
+    /// The head's bounding sphere: its draw is skipped outside the view and
+    /// decimated when small on screen (src/visibility.rs).
+    head_sphere: Sphere,
+    /// Heap allocations so far, where the binary counts them (src/main.rs),
+    /// at the start of steady state and over it.
+    alloc_counter: Option<fn() -> u64>,
+    allocs_at_steady: Option<u64>,
+    allocs_in_steady: Option<u64>,
+    /// A `--frames` run is over: draw nothing more. On the desktop the quit
+    /// is pending; on the web, where nothing quits, the page keeps showing
+    /// the last frame for the browser test's screenshot.
+    halted: bool,
+    /// GL errors after each pass: on in debug builds and in soak runs
+    /// (src/gpu/glcheck.rs); release builds skip the glGetError round trip.
+    check_gl: bool,
+    gl_check: GlCheck,
+}
+
+/// Frame statistics for the page's JavaScript (web/skin_web.js), where the
+/// browser test reads them: the desktop prints the same summary on stdout.
+#[cfg(target_arch = "wasm32")]
+mod js {
+    extern "C" {
+        fn skin_web_frame(
+            frame: f64,
+            interval_ms: f64,
+            cpu_ms: f64,
+            yaw: f32,
+            pitch: f32,
+            distance: f32,
+        );
+        fn skin_web_summary(json: *const u8, len: usize);
+    }
+
+    pub fn frame(frame: u64, interval_ms: f64, cpu_ms: f64, camera: &crate::camera::OrbitCamera) {
+        // SAFETY: plain numbers into a JS import (web/skin_web.js).
+        unsafe {
+            skin_web_frame(
+                frame as f64,
+                interval_ms,
+                cpu_ms,
+                camera.yaw,
+                camera.pitch,
+                camera.distance,
+            )
+        }
+    }
+
+    pub fn summary(json: &str) {
+        // SAFETY: the import copies the bytes before returning.
+        unsafe { skin_web_summary(json.as_ptr(), json.len()) }
+    }
 }
 
 impl Stage {
@@ -75,10 +138,15 @@ impl Stage {
     pub fn new(head: HeadAssets, opts: &Options, clock: Clock) -> Result<Stage, String> {
         let mut ctx = window::new_rendering_backend();
         let gl = context::query(&*ctx, opts.glsl);
+        let mut head = head;
+        for note in textures::fit_head(&mut head, gl.max_texture_size) {
+            eprintln!("note: {note}");
+        }
         let skin = Skin::new(&mut *ctx, gl.dialect, &head)?;
+        let head_sphere = visibility::bounding_sphere(&head.mesh.positions);
         let marker = Marker::new(&mut *ctx, gl.dialect)?;
         let hud = Hud::new(&mut *ctx, gl.dialect)?;
-        let timer = timer::supported(&gl.version).then(GpuTimer::new);
+        let timer = timer::supported(&gl.version).then(GpuTimer::create);
 
         let mut scene = SceneState::new(opts.model, opts.terms, opts.hud);
         if let Some([yaw, pitch, distance]) = opts.camera {
@@ -133,6 +201,16 @@ impl Stage {
             frame_start: 0.0,
             startup_ms: None,
             renderer_label,
+            last_drawn: None,
+            redraws_left: IDLE_REDRAWS,
+            idle: false,
+            head_sphere,
+            alloc_counter: None,
+            allocs_at_steady: None,
+            allocs_in_steady: None,
+            halted: false,
+            check_gl: cfg!(debug_assertions),
+            gl_check: GlCheck::default(),
         })
     }
 
@@ -158,7 +236,12 @@ impl Stage {
         let ctx = &mut *self.ctx;
         let (r, g, b, a) = BACKGROUND;
         ctx.begin_pass(pass, PassAction::clear_color(r, g, b, a));
-        self.skin.draw(ctx, s.model, &u);
+        // Outside the view the head costs nothing; small on screen it is
+        // drawn with the decimated mesh.
+        if visibility::sphere_visible(&view_proj, &self.head_sphere) {
+            let lod = visibility::use_lod(&view_proj, &self.head_sphere, height);
+            self.skin.draw_lod(ctx, s.model, lod, &u);
+        }
         self.marker.draw(
             ctx,
             view_proj,
@@ -167,19 +250,64 @@ impl Stage {
             [1.0, 0.95, 0.8, 1.0],
         );
         ctx.end_render_pass();
+        self.check_gl("scene");
+    }
+
+    /// GL errors the pass just drawn left, when checks are on.
+    fn check_gl(&mut self, pass: &'static str) {
+        if self.check_gl {
+            self.gl_check.check_gl(pass);
+        }
+    }
+
+    /// Checks GL errors after every pass from now on, also in release
+    /// builds (the soak run), after draining what start-up left.
+    pub fn enable_gl_checks(&mut self) {
+        self.check_gl = true;
+        self.gl_check.check_gl("start-up");
+    }
+
+    pub fn gl_check(&self) -> &GlCheck {
+        &self.gl_check
+    }
+
+    pub fn gl_info(&self) -> &GlInfo {
+        &self.gl
+    }
+
+    /// Counts heap allocations for the `--frames` summary: `counter`
+    /// returns the allocations so far (the binary's counting allocator).
+    pub fn with_alloc_counter(mut self, counter: fn() -> u64) -> Stage {
+        self.alloc_counter = Some(counter);
+        self
+    }
+
+    pub fn scene(&self) -> &SceneState {
+        &self.scene
+    }
+
+    /// A fault hook for the soak run: the next update sees a frame interval
+    /// `seconds` longer, as after a suspend.
+    pub fn simulate_suspend(&mut self, seconds: f64) {
+        if let Some(t) = &mut self.last_frame_start {
+            *t -= seconds;
+        }
     }
 
     /// Renders the current pose offscreen at the capture size and writes it.
-    fn write_screenshot(&mut self, path: &PathBuf) -> Result<(), String> {
+    fn write_screenshot(&mut self, path: &Path) -> Result<(), String> {
         let (w, h) = self.capture_size;
         let capture = self.new_capture(w, h);
         self.draw_scene(Some(capture.pass), w as f32, h as f32);
         let mut rgba = vec![0u8; (capture.width * capture.height * 4) as usize];
         self.ctx.texture_read_pixels(capture.color, &mut rgba);
+        self.check_gl("screenshot");
         crate::screenshot::write_png(path, capture.width, capture.height, &rgba)
     }
 
     fn new_capture(&mut self, width: u32, height: u32) -> Capture {
+        // A zero-size render target is incomplete (GL_INVALID_FRAMEBUFFER_OPERATION).
+        let (width, height) = (width.max(1), height.max(1));
         let params = |format| TextureParams {
             format,
             width,
@@ -188,7 +316,6 @@ impl Stage {
         };
         let color = self.ctx.new_render_texture(params(TextureFormat::RGBA8));
         let depth = self.ctx.new_render_texture(params(TextureFormat::Depth));
-        let _ = TextureAccess::RenderTarget;
         let pass = self.ctx.new_render_pass(color, Some(depth));
         Capture {
             pass,
@@ -221,11 +348,23 @@ impl Stage {
                 "startup_ms",
                 format!("{:.2}", self.startup_ms.unwrap_or(0.0)),
             ),
+            (
+                "steady_allocs",
+                self.allocs_in_steady
+                    .map_or("null".to_string(), |n| n.to_string()),
+            ),
+            (
+                "steady_frames",
+                (run.frames as usize)
+                    .saturating_sub(SUMMARY_SKIP_FRAMES)
+                    .to_string(),
+            ),
         ];
-        println!(
-            "{}",
-            stats::summary_report(self.stats.recorded(), SUMMARY_SKIP_FRAMES, &extra)
-        );
+        let summary = stats::summary_report(self.stats.recorded(), SUMMARY_SKIP_FRAMES, &extra);
+        println!("{summary}");
+        #[cfg(target_arch = "wasm32")]
+        js::summary(&summary);
+        self.halted = true;
         window::order_quit();
     }
 }
@@ -245,12 +384,18 @@ fn json_string(s: &str) -> String {
 
 impl EventHandler for Stage {
     fn update(&mut self) {
+        if self.halted {
+            return;
+        }
         let now = self.clock.now_s();
         let dt = self
             .last_frame_start
             .map(|t| (now - t) as f32)
             .unwrap_or(0.0);
         self.frame_start = now;
+        if self.frame == SUMMARY_SKIP_FRAMES as u64 {
+            self.allocs_at_steady = self.alloc_counter.map(|f| f());
+        }
         if let Some(run) = &self.scripted {
             let i = if run.still { 0 } else { self.frame };
             let (camera, light) = path::pose(&self.start_pose.0, &self.start_pose.1, i);
@@ -259,9 +404,33 @@ impl EventHandler for Stage {
         } else if !self.controls.apply(&mut self.scene, dt, self.window_size.1) {
             window::order_quit();
         }
+        // A frame that would draw what is already shown is skipped, and no
+        // further update is asked for: with the blocking event loop
+        // (src/main.rs) an idle window costs nothing until the next event.
+        let state = (self.scene, self.window_size);
+        let moving = self.scripted.is_some()
+            || self.scene.light.orbiting
+            || self.controls.any_held()
+            || self.last_drawn != Some(state);
+        if moving {
+            self.redraws_left = IDLE_REDRAWS;
+        }
+        self.idle = self.redraws_left == 0;
+        if !self.idle {
+            self.redraws_left -= 1;
+            self.last_drawn = Some(state);
+            // Only where it is needed: miniquad sends each request through a
+            // std channel, which allocates a block every 31 messages.
+            if window::blocking_event_loop() {
+                window::schedule_update();
+            }
+        }
     }
 
     fn draw(&mut self) {
+        if self.halted || self.idle {
+            return;
+        }
         if let Some(t) = &mut self.timer {
             let stats = &mut self.stats;
             t.collect(|age, ms| stats.set_gpu_ms(age, ms));
@@ -279,6 +448,7 @@ impl EventHandler for Stage {
             self.ctx.begin_default_pass(PassAction::Nothing);
             self.hud.draw(&mut *self.ctx, w, h);
             self.ctx.end_render_pass();
+            self.check_gl("hud");
         }
         if let Some(t) = &mut self.timer {
             t.end();
@@ -291,11 +461,14 @@ impl EventHandler for Stage {
             .map(|t| (self.frame_start - t) * 1e3)
             .unwrap_or(0.0);
         self.last_frame_start = Some(self.frame_start);
+        let cpu_ms = (end - self.frame_start) * 1e3;
         self.stats.push(FrameTimes {
             interval_ms,
-            cpu_ms: (end - self.frame_start) * 1e3,
+            cpu_ms,
             gpu_ms: None,
         });
+        #[cfg(target_arch = "wasm32")]
+        js::frame(self.frame, interval_ms, cpu_ms, &self.scene.camera);
         if self.startup_ms.is_none() {
             self.startup_ms = Some(end * 1e3);
         }
@@ -305,31 +478,41 @@ impl EventHandler for Stage {
             .as_ref()
             .is_some_and(|r| self.frame >= r.frames)
         {
+            if let (Some(f), Some(at)) = (self.alloc_counter, self.allocs_at_steady) {
+                self.allocs_in_steady = Some(f() - at);
+            }
             self.finish_scripted();
         }
     }
 
     fn resize_event(&mut self, width: f32, height: f32) {
+        // Input may move something: let update decide (idle frames).
+        window::schedule_update();
         self.window_size = (width.max(0.0), height.max(0.0));
     }
 
     fn mouse_motion_event(&mut self, x: f32, y: f32) {
+        window::schedule_update();
         self.controls.mouse_motion(x, y);
     }
 
     fn mouse_wheel_event(&mut self, _x: f32, y: f32) {
+        window::schedule_update();
         self.controls.wheel(y);
     }
 
     fn mouse_button_down_event(&mut self, button: MouseButton, x: f32, y: f32) {
+        window::schedule_update();
         self.controls.mouse_button(button, true, x, y, None);
     }
 
     fn mouse_button_up_event(&mut self, button: MouseButton, x: f32, y: f32) {
+        window::schedule_update();
         self.controls.mouse_button(button, false, x, y, None);
     }
 
     fn key_down_event(&mut self, key: KeyCode, mods: KeyMods, repeat: bool) {
+        window::schedule_update();
         self.controls.key_down(key, mods, repeat);
         if matches!(key, KeyCode::LeftShift | KeyCode::RightShift) {
             self.controls.set_shift(true);
@@ -337,6 +520,7 @@ impl EventHandler for Stage {
     }
 
     fn key_up_event(&mut self, key: KeyCode, mods: KeyMods) {
+        window::schedule_update();
         self.controls.key_up(key, mods);
         if matches!(key, KeyCode::LeftShift | KeyCode::RightShift) {
             self.controls.set_shift(false);
@@ -344,14 +528,17 @@ impl EventHandler for Stage {
     }
 
     fn touch_event(&mut self, phase: TouchPhase, id: u64, x: f32, y: f32) {
+        window::schedule_update();
         self.controls.touch(phase, id, x, y);
     }
 
     fn window_minimized_event(&mut self) {
+        window::schedule_update();
         self.controls.release_all();
     }
 
     fn mouse_leave_event(&mut self) {
+        window::schedule_update();
         self.controls.release_all();
     }
 }

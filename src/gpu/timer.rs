@@ -2,12 +2,21 @@
 //! miniquad 0.4.11's ElapsedQuery returns 0 and its `is_supported()` panics,
 //! so this calls `miniquad::gl` directly. Queries are read back a few frames
 //! late from a small ring, so reading never stalls the pipeline.
+//!
+//! On the web there is no GPU timer: WebGL1 has one only through
+//! EXT_disjoint_timer_query, WebGL2 only through
+//! EXT_disjoint_timer_query_webgl2, and miniquad 0.4.11's gl.js calls
+//! `gl.getQueryObject`, which WebGL2 lacks, so any query read would throw.
+//! The GL calls are compiled out of the wasm build, so the page cannot
+//! reach those gl.js paths (the browser test checks the wasm's imports).
 
+#[cfg(not(target_arch = "wasm32"))]
 use miniquad::gl;
 
 /// Queries in flight: results are asked for this many frames later.
 pub const RING: usize = 4;
 
+#[cfg_attr(target_arch = "wasm32", allow(dead_code))]
 pub struct GpuTimer {
     ids: [u32; RING],
     pending: [bool; RING],
@@ -35,8 +44,10 @@ pub fn supported(gl_version: &str) -> bool {
     (major, minor) >= (3, 3)
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl GpuTimer {
-    pub fn new() -> GpuTimer {
+    /// Makes the queries on the current context.
+    pub fn create() -> GpuTimer {
         let mut ids = [0u32; RING];
         // SAFETY: generates RING query names on the current context.
         unsafe { gl::glGenQueries(RING as i32, ids.as_mut_ptr()) };
@@ -107,11 +118,24 @@ impl GpuTimer {
     }
 }
 
+#[cfg(not(target_arch = "wasm32"))]
 impl Drop for GpuTimer {
     fn drop(&mut self) {
         // SAFETY: deletes the names this timer generated.
         unsafe { gl::glDeleteQueries(RING as i32, self.ids.as_ptr()) };
     }
+}
+
+/// The web build: [`supported`] is false there, so no timer is ever made.
+#[cfg(target_arch = "wasm32")]
+impl GpuTimer {
+    /// Makes the queries on the current context.
+    pub fn create() -> GpuTimer {
+        unreachable!("no GPU timer on the web (timer::supported is false)")
+    }
+    pub fn begin(&mut self) {}
+    pub fn end(&mut self) {}
+    pub fn collect(&mut self, _f: impl FnMut(usize, f64)) {}
 }
 
 #[cfg(test)]

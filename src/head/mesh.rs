@@ -28,7 +28,7 @@ const BAND_COLUMNS: usize = 4 * CAP_CELLS;
 const BAND_TOP_DEG: f64 = 52.0;
 /// Elevation where the band meets the cap under the neck, degrees (below the
 /// neck's rounded bottom edge, so the cap is flat).
-const BAND_BOTTOM_DEG: f64 = -80.0;
+const BAND_BOTTOM_DEG: f64 = -83.0;
 /// Elevations sampled to place the rows at equal mean arc length.
 const PILOT_ROWS: usize = 240;
 const PILOT_COLUMNS: usize = 32;
@@ -39,21 +39,21 @@ const EAR_CELLS: usize = 22;
 /// rho = 1 - (1 - r)^EAR_RIM_CROWDING.
 const EAR_RIM_CROWDING: f32 = 1.35;
 /// Half the ear's width and height, mm (an adult ear is about 60 x 32 mm).
-const EAR_HALF_WIDTH_MM: f32 = 16.0;
-const EAR_HALF_HEIGHT_MM: f32 = 30.0;
+const EAR_HALF_WIDTH_MM: f32 = 17.5;
+const EAR_HALF_HEIGHT_MM: f32 = 31.0;
 /// Radius of the rolled rim (helix), mm: the rim is twice this thick.
 const EAR_RIM_RADIUS_MM: f32 = 2.6;
 /// Half-thickness of the cartilage plate and of the fleshy lobe, mm.
 const EAR_PLATE_HALF_MM: f32 = 1.0;
 const EAR_LOBE_HALF_MM: f32 = 2.6;
 /// How far the rim stands out from the bowl of the ear, mm.
-const EAR_CUP_MM: f32 = 6.0;
+const EAR_CUP_MM: f32 = 7.5;
 /// The ear's attachment: the direction from the star centre to where its
 /// front edge meets the head, how deep the edge sinks into the head, and its
 /// angles: swung out from the head (yaw) and leaning back (tilt).
 const EAR_FRONT_EDGE_DIR: Vec3 = Vec3::new(1.0, -0.04, -0.05);
 const EAR_EMBED_MM: f32 = 3.0;
-const EAR_YAW_DEG: f32 = 24.0;
+const EAR_YAW_DEG: f32 = 36.0;
 const EAR_TILT_DEG: f32 = 14.0;
 
 /// Empty texels around each island, so mipmaps down to 1/8 size do not mix
@@ -280,7 +280,7 @@ fn ear_point(f: &EarFrame, front: bool, rho: f32, phi: f32) -> Vec3 {
     // (concha) in front of the ear canal sinks toward the head.
     let lobe = smoothstep(-8.0, -22.0, y);
     let cup = EAR_CUP_MM * rho * rho * (1.0 - 0.7 * lobe);
-    let bowl = 2.5 * (-((x + 3.0).powi(2) + (y + 2.0).powi(2)) / 70.0).exp();
+    let bowl = 4.0 * (-((x + 3.0).powi(2) + (y + 2.0).powi(2)) / 70.0).exp();
     // The antihelix: a ridge on the front face inside the upper rim.
     let ridge = 1.3
         * (-((rho - 0.62) / 0.1).powi(2)).exp()
@@ -436,9 +436,11 @@ fn raw_band() -> (Raw, Vec<Vec3>, Vec<Vec3>) {
     let widths: Vec<f32> = (0..m)
         .map(|i| {
             let (mut sum, mut weight) = (0.0, 0.0);
-            for k in i.saturating_sub(ROW_LENGTH_SMOOTHING)..(i + ROW_LENGTH_SMOOTHING + 1).min(m) {
+            let first = i.saturating_sub(ROW_LENGTH_SMOOTHING);
+            let last = (i + ROW_LENGTH_SMOOTHING).min(m - 1);
+            for (k, length) in lengths.iter().enumerate().take(last + 1).skip(first) {
                 let w = 1.0 - (k as f32 - i as f32).abs() / (ROW_LENGTH_SMOOTHING as f32 + 1.0);
-                sum += w * lengths[k];
+                sum += w * length;
                 weight += w;
             }
             sum / weight
@@ -486,7 +488,7 @@ fn raw_band() -> (Raw, Vec<Vec3>, Vec<Vec3>) {
 const UV_SPRING_ITERATIONS: usize = 150;
 /// Rounds of undoing flipped cells after the springs (each widens the
 /// undone patch).
-const UV_UNFLIP_ROUNDS: usize = 8;
+const UV_UNFLIP_ROUNDS: usize = 40;
 
 /// Make the band's UV map closer to an isometry: every grid edge and both
 /// diagonals of every cell become springs whose rest length is the 3D

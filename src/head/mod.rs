@@ -20,7 +20,7 @@ use std::path::Path;
 
 /// Seed of every random choice (pores, mottling), so each build writes the
 /// same bytes.
-pub const SEED: u64 = 0x5EED_0F_5C1E;
+pub const SEED: u64 = 0x5EED_5C1E;
 /// Edge of the colour and normal maps, texels.
 pub const TEXTURE_SIZE: u32 = 1024;
 /// Edge of the thickness map, texels: thickness varies slowly, and each

@@ -10,6 +10,7 @@
 
 use super::mesh::{Built, Part};
 use super::noise::Noise;
+use super::shape::lip_radius;
 use super::thickness::Grid;
 use super::{HeadImage, SEED, THICKNESS_MM_AT_255, THICKNESS_SIZE};
 use glam::{Vec2, Vec3};
@@ -217,7 +218,7 @@ fn albedo(noise: &Noise, s: &Sample) -> Vec3 {
     let forehead = blob(p, Vec3::new(0.0, 58.0, 80.0), Vec3::new(55.0, 30.0, 45.0));
     c = mix(c, c * Vec3::new(1.07, 1.1, 1.1), forehead);
     // Flushed nose, cheeks and ears.
-    let nose = blob(p, Vec3::new(0.0, -20.0, 106.0), Vec3::new(15.0, 22.0, 14.0));
+    let nose = blob(p, Vec3::new(0.0, -20.0, 108.0), Vec3::new(17.0, 22.0, 15.0));
     let cheeks = blob(q, Vec3::new(44.0, -24.0, 66.0), Vec3::new(20.0, 18.0, 22.0));
     let ear_skin = if ear {
         0.8
@@ -236,9 +237,7 @@ fn albedo(noise: &Noise, s: &Sample) -> Vec3 {
     let dots = smoothstep(0.45, 0.1, noise.cells(p / 0.7));
     c = mix(c, c * STUBBLE, beard.min(1.0) * (0.55 + 0.45 * dots) * 0.7);
     // Lips: the vermilion is the front of the two lip volumes.
-    let upper = ((p - Vec3::new(0.0, -50.0, 85.0)) / Vec3::new(22.0, 7.0, 9.0)).length();
-    let lower = ((p - Vec3::new(0.0, -62.0, 82.0)) / Vec3::new(19.0, 7.0, 9.0)).length();
-    let lip = smoothstep(1.22, 1.05, upper.min(lower)) * smoothstep(70.0, 82.0, p.z);
+    let lip = smoothstep(1.22, 1.05, lip_radius(p)) * smoothstep(70.0, 80.0, p.z);
     c = mix(c, LIPS_LINEAR, lip * 0.85);
     // Eyelids: darker, slightly purple skin; the lash line darker still.
     let lid = blob(q, Vec3::new(31.0, 6.0, 86.0), Vec3::new(13.0, 8.0, 8.0));
@@ -285,9 +284,7 @@ fn height(noise: &Noise, s: &Sample) -> f32 {
     let crow = smoothstep(3.0, 7.0, d) * smoothstep(22.0, 12.0, d) * smoothstep(0.0, 20.0, p.z);
     h -= 0.07 * crow * lines(angle * 6.0 + 0.03 * d, 0.12);
     // Lip lines: short vertical grooves across the vermilion.
-    let upper = ((p - Vec3::new(0.0, -50.0, 85.0)) / Vec3::new(22.0, 7.0, 9.0)).length();
-    let lower = ((p - Vec3::new(0.0, -62.0, 82.0)) / Vec3::new(19.0, 7.0, 9.0)).length();
-    let lip = smoothstep(1.2, 1.05, upper.min(lower)) * smoothstep(70.0, 82.0, p.z);
+    let lip = smoothstep(1.2, 1.05, lip_radius(p)) * smoothstep(70.0, 80.0, p.z);
     h -= 0.05 * lip * lines(p.x / 1.7 + 0.4 * noise.value(p / 3.0), 0.14);
     // Nasolabial folds from the nose wings to the mouth corners.
     let t = ((p.y + 34.0) / -26.0).clamp(0.0, 1.0);

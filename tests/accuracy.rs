@@ -1,0 +1,123 @@
+//! The accuracy run (docs/ACCURACY.md) under a display: `skin-sample
+//! accuracy --quick` once, then its CSV files checked against bounds set
+//! from measurement on llvmpipe (Mesa 22.3.6, LLVM 15, this repository's
+//! 2-core CI machine). Each bound says where it came from.
+
+mod common;
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use common::*;
+
+/// (comparison prefix, model) -> (max LSB, share over 1 LSB in %, nonfinite).
+fn summary(dir: &Path) -> HashMap<(String, String), (f64, f64, usize)> {
+    let text = std::fs::read_to_string(dir.join("summary.csv")).expect("summary.csv");
+    text.lines()
+        .skip(1)
+        .map(|l| {
+            // The first field is quoted and may hold commas: split from the right.
+            let mut f: Vec<&str> = l.rsplitn(8, ',').collect();
+            f.reverse();
+            (
+                (f[0].trim_matches('"').to_string(), f[1].to_string()),
+                (
+                    f[3].parse().unwrap(),
+                    f[6].parse().unwrap(),
+                    f[7].parse().unwrap(),
+                ),
+            )
+        })
+        .collect()
+}
+
+#[test]
+fn gpu_matches_the_reference_within_measured_bounds() {
+    if !display_or_skip("gpu_matches_the_reference_within_measured_bounds") {
+        return;
+    }
+    let dir = temp_dir("accuracy");
+    let out = dir.join("out");
+    let o = run_sample(&["accuracy", "--quick", "--out", out.to_str().unwrap()]);
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let s = summary(&out);
+    for ((cmp, model), (max, over, nonfinite)) in &s {
+        assert_eq!(*nonfinite, 0, "{cmp} {model}: NaN/Inf");
+        if cmp.starts_with("probe") && model == "paper" {
+            // Measured max 0.109 LSB (--quick) / 0.220 (full run), both at
+            // power 1e4: llvmpipe's pow.
+            assert!(*max <= 0.25, "{cmp} {model}: {max} LSB");
+        }
+        if cmp.starts_with("probe") && model == "corrected" {
+            // Measured max 0.458 LSB (power 1e4, --quick and full run), no
+            // input over 1 LSB, since half_vector() returns its limit where
+            // L = -V (before: 0.125 % of inputs up to 200 LSB, decided by
+            // f32 rounding; docs/ACCURACY.md). Bound: measured + margin.
+            assert!(*max <= 0.6, "{cmp} {model}: {max} LSB");
+            assert_eq!(*over, 0.0, "{cmp} {model}: {over} %");
+        }
+        if cmp.starts_with("guards") {
+            // The guards change nothing on the safe domain: 0 LSB.
+            assert!(*max < 0.5, "{cmp} {model}: {max} LSB");
+        }
+        if cmp == "head, GPU-fetched texels" {
+            // The maths alone (the reference shades the GPU's own filtered
+            // samples): measured max 0 LSB (paper) / 1 LSB (corrected) in
+            // --quick, 1 / 1 LSB in the full run, no pixel over 1 LSB. A
+            // 1-LSB step is a value within rounding of a half level, so the
+            // bound is the measurement itself, tighter than issue 4's aim.
+            assert!(*max <= 1.0 + 1e-6, "{cmp} {model}: {max} LSB");
+        }
+        if cmp == "head, exact bilinear weights" {
+            // Maths and texture filtering together: measured max 3 LSB and
+            // 0.49 % (paper) / 0.28 % (corrected) over 1 LSB in --quick
+            // (full run: 5 / 4 LSB, 0.59 % / 0.36 %). llvmpipe returns every
+            // RGBA8 bilinear sample as a whole 8-bit level (texels.csv), up
+            // to 1.25 levels from the exact value. Bounds: measured + margin.
+            assert!(*max <= 4.0, "{cmp} {model}: {max} LSB");
+            assert!(*over <= 1.0, "{cmp} {model}: {over} %");
+        }
+    }
+    assert!(
+        s.keys()
+            .any(|(c, m)| c == "head, GPU-fetched texels" && m == "corrected"),
+        "no GPU-fetched head row"
+    );
+    let texels = std::fs::read_to_string(out.join("texels.csv")).unwrap();
+    assert_eq!(texels.lines().count(), 6, "{texels}");
+    let guards = std::fs::read_to_string(out.join("guards.csv")).unwrap();
+    for l in guards.lines().skip(1) {
+        let f: Vec<usize> = l.split(',').skip(1).map(|x| x.parse().unwrap()).collect();
+        assert!(f[0] > 100, "too few safe inputs: {l}");
+        assert_eq!(f[0], f[2], "guards changed an 8-bit output: {l}");
+    }
+    let stress = std::fs::read_to_string(out.join("stress.csv")).unwrap();
+    for l in stress.lines().skip(1) {
+        assert!(l.contains(",true,true,true,"), "stress case failed: {l}");
+    }
+    for f in [
+        "heat_head_paper.png",
+        "heat_head_corrected.png",
+        "heat_probe_paper.png",
+        "heat_head_gpu_texels_paper.png",
+        "heat_head_gpu_texels_corrected.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
+    // A second run into the same folder is allowed (it holds the marker);
+    // a foreign non-empty folder is refused before any window opens.
+    let foreign = dir.join("foreign");
+    std::fs::create_dir_all(&foreign).unwrap();
+    std::fs::write(foreign.join("notes.txt"), "mine").unwrap();
+    let o = run_sample(&["accuracy", "--quick", "--out", foreign.to_str().unwrap()]);
+    assert!(!o.status.success());
+    assert_eq!(
+        std::fs::read_to_string(foreign.join("notes.txt")).unwrap(),
+        "mine"
+    );
+}
