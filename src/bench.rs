@@ -31,7 +31,7 @@ usage: skin-sample bench [OPTIONS]
   --out DIR           output folder (default out/bench); files are never
                       overwritten: bench.md, or bench-2.md, ...
   --quick             the CI form: 640x360, 8 frames, 2 warm-up, 2 poses
-  --baseline FILE     compare ratios with an earlier bench.json; exit 3 if
+  --baseline FILE     compare frame-interval ratios with an earlier bench.json; exit 3 if
                       one grew by more than the noise
   --noise R           that noise, as a ratio to the floor (default 0.5)
   -h, --help          this text

@@ -5,10 +5,11 @@
 //! folder, then property tests that feed malformed OBJ text and arbitrary
 //! arrays through the loader and the generators.
 
+mod common;
+
 use std::io::Cursor;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
@@ -20,17 +21,8 @@ use skin_sample::tangents::{generate_normals, generate_tangents, unit};
 /// Unit length and orthogonality bound for generated frames, as in heads.rs.
 const FRAME_TOLERANCE: f32 = 1e-4;
 
-/// A fresh, empty folder under the system temp dir for one case.
 fn scratch_dir(case: &str) -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!(
-        "skin-sample-bad-input-{}-{n}-{case}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+    common::scratch_dir("bad-input", case)
 }
 
 /// Every value finite, every index in range, every frame orthonormal.

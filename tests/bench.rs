@@ -42,15 +42,16 @@ fn bench_writes_reports_and_flags_regressions() {
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.join("bench-2.json").is_file());
 
-    // A baseline where every ratio was 0 makes each variant a regression.
+    // A baseline where every interval ratio was 0 makes each variant a
+    // regression.
     let zero = dir.join("zero.json");
     let zeroed: String = json
         .lines()
-        .map(|l| match l.find("\"ratio\":") {
+        .map(|l| match l.find("\"interval_ratio\":") {
             Some(i) if l.starts_with("{\"name\":") => {
-                let rest = &l[i + 8..];
+                let rest = &l[i + 17..];
                 let end = rest.find(',').unwrap();
-                format!("{}\"ratio\":0.0{}\n", &l[..i], &rest[end..])
+                format!("{}\"interval_ratio\":0.0{}\n", &l[..i], &rest[end..])
             }
             _ => format!("{l}\n"),
         })

@@ -16,10 +16,11 @@
 //! A failing input is shrunk, written to the temp folder and printed; copy
 //! it into tests/fuzz_regressions/ so it stays a test for good.
 
+mod common;
+
 use std::io::Cursor;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
 
 use glam::{Vec2, Vec3};
@@ -60,16 +61,8 @@ fn base_seed() -> u64 {
         })
 }
 
-fn scratch_dir(what: &str) -> PathBuf {
-    static NEXT: AtomicUsize = AtomicUsize::new(0);
-    let n = NEXT.fetch_add(1, Ordering::Relaxed);
-    let dir = std::env::temp_dir().join(format!(
-        "skin-sample-fuzz-{}-{n}-{what}",
-        std::process::id()
-    ));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch_dir(case: &str) -> PathBuf {
+    common::scratch_dir("fuzz", case)
 }
 
 /// Runs `test` over `strategy` in seeded batches until the budget is spent;

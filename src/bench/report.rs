@@ -213,7 +213,10 @@ pub fn json(info: &RunInfo, rows: &[Row]) -> String {
     s
 }
 
-/// (name, ratio) of each variant line of a JSON this module wrote.
+/// (name, frame-interval ratio) of each variant line of a JSON this module
+/// wrote. The interval, not the GPU timer: on llvmpipe the timer query
+/// leaves out vertex work and did not track the work under load
+/// (docs/PERFORMANCE.md), so a baseline on it would flag noise.
 pub fn parse_ratios(json: &str) -> Vec<(String, Option<f64>)> {
     let field = |line: &str, key: &str| -> Option<String> {
         let k = format!("\"{key}\":");
@@ -225,18 +228,18 @@ pub fn parse_ratios(json: &str) -> Vec<(String, Option<f64>)> {
         .filter(|l| l.starts_with("{\"name\":"))
         .filter_map(|l| {
             let name = field(l, "name")?;
-            let ratio = field(l, "ratio").and_then(|r| r.parse().ok());
+            let ratio = field(l, "interval_ratio").and_then(|r| r.parse().ok());
             Some((name, ratio))
         })
         .collect()
 }
 
-/// Variants whose ratio to the floor grew by more than `noise` since the
-/// baseline: one line each.
+/// Variants whose frame-interval ratio to the floor grew by more than
+/// `noise` since the baseline: one line each.
 pub fn regressions(rows: &[Row], baseline: &[(String, Option<f64>)], noise: f64) -> Vec<String> {
     rows.iter()
         .filter_map(|r| {
-            let now = r.ratio?;
+            let now = r.interval_ratio?;
             let (_, was) = baseline.iter().find(|(n, _)| *n == r.name)?;
             let was = (*was)?;
             (now - was > noise).then(|| {
@@ -274,8 +277,9 @@ mod tests {
         assert_eq!(rows[1].rmse_lsb, Some(1.0));
         let info = RunInfo::default();
         let parsed = parse_ratios(&json(&info, &rows));
-        assert_eq!(parsed[1], ("paper".to_string(), Some(3.5)));
-        let older = vec![("paper".to_string(), Some(3.0))];
+        // Intervals are the GPU times + 1 ms: 8 / 3, written to 4 decimals.
+        assert_eq!(parsed[1], ("paper".to_string(), Some(2.6667)));
+        let older = vec![("paper".to_string(), Some(2.3))];
         assert_eq!(regressions(&rows, &older, 0.2).len(), 1);
         assert!(regressions(&rows, &older, 0.6).is_empty());
         assert!(markdown(&info, &rows).contains("| paper |"));

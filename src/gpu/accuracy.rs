@@ -27,6 +27,7 @@ use crate::assets::HeadAssets;
 use crate::camera::OrbitCamera;
 use crate::glsl::{self, Dialect};
 use crate::gpu::context;
+use crate::gpu::quad;
 use crate::gpu::skin;
 use crate::gpu::textures::{self, Sampling};
 use crate::light::Light;
@@ -468,25 +469,9 @@ impl Probe {
                 pipelines.push((model, guarded, pipeline));
             }
         }
-        let corners: [[f32; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-        let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
-        let vb = ctx.new_buffer(
-            BufferType::VertexBuffer,
-            BufferUsage::Immutable,
-            BufferSource::slice(&corners),
-        );
-        let ib = ctx.new_buffer(
-            BufferType::IndexBuffer,
-            BufferUsage::Immutable,
-            BufferSource::slice(&indices),
-        );
         Ok(Probe {
             pipelines,
-            quad: Bindings {
-                vertex_buffers: vec![vb],
-                index_buffer: ib,
-                images: vec![],
-            },
+            quad: quad::unit_quad(ctx),
         })
     }
 
@@ -546,7 +531,7 @@ impl Probe {
         ctx.apply_pipeline(pipeline);
         ctx.apply_bindings(&bindings);
         ctx.apply_uniforms(UniformsSource::table(&u));
-        ctx.draw(0, 6, 1);
+        ctx.draw(0, quad::QUAD_INDICES, 1);
         ctx.end_render_pass();
         let mut out = target.read_f32();
         target.delete();

@@ -3,12 +3,13 @@
 
 use glam::{Mat4, Vec3};
 use miniquad::{
-    Bindings, BufferLayout, BufferSource, BufferType, BufferUsage, Comparison, Pipeline,
-    PipelineParams, RenderingBackend, ShaderMeta, ShaderSource, UniformBlockLayout, UniformDesc,
-    UniformType, UniformsSource, VertexAttribute, VertexFormat,
+    Bindings, BufferLayout, Comparison, Pipeline, PipelineParams, RenderingBackend, ShaderMeta,
+    ShaderSource, UniformBlockLayout, UniformDesc, UniformType, UniformsSource, VertexAttribute,
+    VertexFormat,
 };
 
 use crate::glsl::{self, Dialect, Stage};
+use crate::gpu::quad;
 
 /// The disc's radius as a share of the viewport height.
 pub const MARKER_RADIUS_OF_HEIGHT: f32 = 0.012;
@@ -64,25 +65,9 @@ impl Marker {
                 ..Default::default()
             },
         );
-        let corners: [[f32; 2]; 4] = [[-1.0, -1.0], [1.0, -1.0], [1.0, 1.0], [-1.0, 1.0]];
-        let indices: [u16; 6] = [0, 1, 2, 0, 2, 3];
-        let vb = ctx.new_buffer(
-            BufferType::VertexBuffer,
-            BufferUsage::Immutable,
-            BufferSource::slice(&corners),
-        );
-        let ib = ctx.new_buffer(
-            BufferType::IndexBuffer,
-            BufferUsage::Immutable,
-            BufferSource::slice(&indices),
-        );
         Ok(Marker {
             pipeline,
-            bindings: Bindings {
-                vertex_buffers: vec![vb],
-                index_buffer: ib,
-                images: vec![],
-            },
+            bindings: quad::unit_quad(ctx),
         })
     }
 
@@ -104,7 +89,7 @@ impl Marker {
         ctx.apply_pipeline(&self.pipeline);
         ctx.apply_bindings(&self.bindings);
         ctx.apply_uniforms(UniformsSource::table(&u));
-        ctx.draw(0, 6, 1);
+        ctx.draw(0, quad::QUAD_INDICES, 1);
     }
 }
 

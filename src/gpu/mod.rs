@@ -8,6 +8,7 @@ pub mod context;
 pub mod glcheck;
 pub mod hud;
 pub mod marker;
+pub mod quad;
 pub mod skin;
 pub mod soak;
 pub mod stage;

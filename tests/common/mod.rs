@@ -62,6 +62,21 @@ pub fn temp_dir(test: &str) -> PathBuf {
     dir
 }
 
+/// A fresh, empty folder for one case, unique across calls in this process
+/// (property tests make many).
+pub fn scratch_dir(prefix: &str, case: &str) -> PathBuf {
+    use std::sync::atomic::{AtomicUsize, Ordering};
+    static NEXT: AtomicUsize = AtomicUsize::new(0);
+    let n = NEXT.fetch_add(1, Ordering::Relaxed);
+    let dir = std::env::temp_dir().join(format!(
+        "skin-sample-{prefix}-{}-{n}-{case}",
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir
+}
+
 pub fn read_rgb(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     let img = image::open(path)
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
