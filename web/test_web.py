@@ -78,9 +78,14 @@ class TestFailure(Exception):
     pass
 
 
+# Checks that held, for the closing "N passed, N failed" line CI reads.
+PASSED = [0]
+
+
 def check(ok, msg):
     if not ok:
         raise TestFailure(msg)
+    PASSED[0] += 1
 
 
 # --- PNG, decoding only what chromium and the image crate write -----------
@@ -581,4 +586,6 @@ if __name__ == "__main__":
         main()
     except TestFailure as e:
         print(f"web test FAILED: {e}", file=sys.stderr)
+        print(f"web: {PASSED[0]} passed, 1 failed")
         sys.exit(1)
+    print(f"web: {PASSED[0]} passed, 0 failed")
