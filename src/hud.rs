@@ -13,8 +13,11 @@ use crate::stats::FrameStats;
 pub const TEXT_SCALE: f32 = 2.0;
 pub const MARGIN_PX: f32 = 10.0;
 pub const GRAPH_HEIGHT_PX: f32 = 70.0;
-/// The graph's top is this frame time.
-pub const GRAPH_MAX_MS: f64 = 50.0;
+/// The graph's top is the slowest frame interval in the history, rounded
+/// up to a multiple of GRAPH_STEP_MS and at least GRAPH_MIN_TOP_MS, so a
+/// fast GPU's 2 ms and llvmpipe's 80 ms frames both fill it.
+pub const GRAPH_MIN_TOP_MS: f64 = 20.0;
+pub const GRAPH_STEP_MS: f64 = 10.0;
 /// Quads the HUD may draw: three bars per graph column plus text.
 pub const MAX_QUADS: usize = crate::stats::HISTORY_LEN * 3 + 1024;
 
@@ -23,6 +26,14 @@ const PANEL: [f32; 4] = [0.0, 0.0, 0.0, 0.55];
 const INTERVAL_COLOR: [f32; 4] = [0.55, 0.55, 0.6, 0.9];
 const GPU_COLOR: [f32; 4] = [0.3, 0.9, 0.4, 0.9];
 const CPU_COLOR: [f32; 4] = [1.0, 0.6, 0.2, 0.9];
+
+/// The graph's top, in ms (see GRAPH_MIN_TOP_MS).
+pub fn graph_top(stats: &FrameStats) -> f64 {
+    let slowest = (0..stats.history_len())
+        .map(|k| stats.history_at(k).interval_ms)
+        .fold(0.0, f64::max);
+    ((slowest / GRAPH_STEP_MS).ceil() * GRAPH_STEP_MS).max(GRAPH_MIN_TOP_MS)
+}
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -154,12 +165,13 @@ impl HudLayout {
         }
         let _ = write!(
             self.text,
-            "\nLIGHT {} (SPACE)  R RESET  H HUD",
+            "\nLIGHT {} (SPACE)  R RESET  H HUD   GRAPH 0-{:.0} MS",
             if scene.light.orbiting {
                 "ORBITING"
             } else {
                 "HELD"
-            }
+            },
+            graph_top(stats)
         );
         let lines = 4.0;
         let panel_w = 64.0 * font::CELL_W as f32 * TEXT_SCALE;
@@ -173,7 +185,8 @@ impl HudLayout {
     /// CPU times in front.
     fn graph(&mut self, stats: &FrameStats, x: f32, y: f32) {
         let h = GRAPH_HEIGHT_PX;
-        let bar = |ms: f64| ((ms / GRAPH_MAX_MS).clamp(0.0, 1.0) as f32) * h;
+        let top = graph_top(stats);
+        let bar = |ms: f64| ((ms / top).clamp(0.0, 1.0) as f32) * h;
         let column_w = 2.0;
         for k in 0..stats.history_len() {
             let t = stats.history_at(k);
