@@ -26,6 +26,7 @@ pub mod mesh;
 pub mod noise;
 pub mod obj;
 pub mod path;
+pub mod profile;
 pub mod reference;
 pub mod screenshot;
 pub mod shading;
