@@ -1,6 +1,7 @@
 //! Build steps: fail the build on a shader that does not compile for every
 //! GLSL dialect the sample emits, and generate the default head (src/head)
-//! into OUT_DIR, where src/default_head.rs embeds it.
+//! and its derived skin layers (src/layers.rs) into OUT_DIR, where
+//! src/default_head.rs embeds them.
 
 use std::path::Path;
 use std::process::Command;
@@ -9,14 +10,39 @@ use std::process::Command;
 #[allow(dead_code)]
 mod glsl;
 
+// glsl.rs writes the skin profile's table into the shaders.
+#[path = "src/profile.rs"]
+#[allow(dead_code)]
+mod profile;
+
 // build.rs uses only write_assets of the module's public API.
 #[allow(dead_code)]
 #[path = "src/head/mod.rs"]
 mod head;
 
+// The default head's epidermal and sub-dermal layers are derived here, once,
+// instead of at every start-up (issue 5: about half of the start-up was this
+// derivation; docs/PERFORMANCE.md). The same code as at run time, so the
+// embedded layers are the ones a run would derive (tests/default_head.rs).
+#[allow(dead_code)]
+#[path = "src/layers.rs"]
+mod layers;
+
+/// What src/layers.rs needs of src/images.rs (which brings in the mesh
+/// loader): the image type, rows bottom-up.
+mod images {
+    #[derive(Clone, Debug, PartialEq)]
+    pub struct Image {
+        pub width: u32,
+        pub height: u32,
+        pub rgba: Vec<u8>,
+    }
+}
+
 fn main() {
     println!("cargo:rerun-if-changed=shaders");
     println!("cargo:rerun-if-changed=src/glsl.rs");
+    println!("cargo:rerun-if-changed=src/profile.rs");
     println!("cargo:rerun-if-env-changed=CI");
     let out_dir = std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR for build scripts");
     validate_shaders(Path::new(&out_dir));
@@ -73,9 +99,69 @@ fn validate_shaders(out_dir: &Path) {
 }
 
 /// Generate the head mesh and its textures into `out_dir`, where
-/// src/default_head.rs embeds them.
+/// src/default_head.rs embeds them, then the layers derived from them.
 fn write_default_head(out_dir: &Path) {
     println!("cargo:rerun-if-changed=src/head");
+    println!("cargo:rerun-if-changed=src/layers.rs");
     println!("cargo:rerun-if-changed=build.rs");
     head::write_assets(out_dir).expect("write the default head into OUT_DIR");
+    write_default_layers(out_dir);
+}
+
+/// `head_epidermal.png` and `head_subdermal.png`: [`layers::derive`] of the
+/// albedo just written, over the mesh's UV coverage, as src/load.rs does
+/// for a head without painted layers.
+fn write_default_layers(out_dir: &Path) {
+    let read = |name: &str| std::fs::read(out_dir.join(name)).expect("read back the default head");
+    let mesh = head::decode_mesh(&read("head_mesh.bin"));
+    let albedo =
+        image::load_from_memory_with_format(&read("head_albedo.png"), image::ImageFormat::Png)
+            .expect("decode the default head's albedo")
+            .to_rgba8();
+    let (width, height) = albedo.dimensions();
+    // src/layers.rs works bottom-up (row 0 is v = 0); PNG rows are top-down.
+    let flip = |rgba: &[u8]| -> Vec<u8> {
+        rgba.chunks_exact(width as usize * 4)
+            .rev()
+            .flatten()
+            .copied()
+            .collect()
+    };
+    let dermal = images::Image {
+        width,
+        height,
+        rgba: flip(albedo.as_raw()),
+    };
+    let uvs: Vec<glam::Vec2> = mesh
+        .uvs
+        .iter()
+        .map(|t| glam::Vec2::from_array(*t))
+        .collect();
+    let coverage = layers::uv_coverage(&uvs, &mesh.indices, width, height);
+    let derived = layers::derive(&dermal, Some(&coverage));
+    for (name, layer) in [
+        ("head_epidermal.png", derived.epidermal),
+        ("head_subdermal.png", derived.subdermal),
+    ] {
+        let rgb: Vec<u8> = flip(&layer.rgba)
+            .chunks_exact(4)
+            .flat_map(|t| [t[0], t[1], t[2]])
+            .collect();
+        std::fs::write(out_dir.join(name), encode_layer_png(&rgb, width, height))
+            .expect("write a default head layer");
+    }
+}
+
+/// PNG bytes of an opaque layer, RGB (alpha is always 255). The layers are
+/// blurred, so zlib's default level halves the fast level's size: 320 KB
+/// for the two instead of 569 KB (both go into the web page), for about a
+/// second of build time, and they decode no slower (docs/PERFORMANCE.md).
+fn encode_layer_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
+    use image::codecs::png::{CompressionType, FilterType, PngEncoder};
+    use image::ImageEncoder;
+    let mut bytes = Vec::new();
+    PngEncoder::new_with_quality(&mut bytes, CompressionType::Default, FilterType::Adaptive)
+        .write_image(rgb, width, height, image::ExtendedColorType::Rgb8)
+        .expect("encode a default head layer");
+    bytes
 }

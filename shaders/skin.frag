@@ -27,6 +27,14 @@ IN vec3 v_view_ts;
 // u_epidermal sqrt(Z / BAKE_Z_SCALE) and its y; with BAKED_LINEAR the
 // colours are stored linear instead of square-rooted).
 
+// OUTPUT_LINEAR (the HDR pipeline, src/gpu/post.rs): linear colour for a
+// float target, tone mapped last; otherwise the model's own encode().
+#ifdef OUTPUT_LINEAR
+#define OUTPUT(c) vec4(max(c, 0.0), 1.0)
+#else
+#define OUTPUT(c) vec4(encode(c), 1.0)
+#endif
+
 #ifdef BAKED_LAYERS
 void main() {
     vec4 t1 = texture2D(u_dermal, v_uv);
@@ -51,7 +59,7 @@ void main() {
     if (lobe > LOBE_NEGLIGIBLE) {
         Cnoise = texture2D(u_noise, v_uv * NOISE_TILING).w;
     }
-    FRAG_COLOR = vec4(encode(shade_baked(N, V, K, Z, lobe, Cnoise)), 1.0);
+    FRAG_COLOR = OUTPUT(shade_baked(N, V, K, Z, lobe, Cnoise));
 }
 #else
 void main() {
@@ -80,6 +88,6 @@ void main() {
     vec3 Cs1 = decode(texture2D(u_epidermal, v_uv + jitter).rgb);
     vec3 Cs2 = decode(texture2D(u_subdermal, v_uv + jitter2).rgb);
 
-    FRAG_COLOR = vec4(encode(shade(N, L, V, Cd, Cs1, Cs2, Cnoise)), 1.0);
+    FRAG_COLOR = OUTPUT(shade(N, L, V, Cd, Cs1, Cs2, Cnoise));
 }
 #endif

@@ -12,6 +12,7 @@ IN vec3 in_pos;
 IN vec3 in_normal;
 IN vec2 in_uv;
 IN vec4 in_tangent; // xyz: tangent along +u; w: handedness, +1 or -1
+IN float in_curvature; // 1/mm, for the pre-integrated lookup (src/curvature.rs)
 
 uniform mat4 u_model;
 uniform mat4 u_view_proj;
@@ -21,6 +22,7 @@ uniform vec3 u_eye_pos;
 OUT vec2 v_uv;
 OUT vec3 v_light_ts; // surface-to-light, tangent space, unnormalised
 OUT vec3 v_view_ts;  // surface-to-eye, tangent space, unnormalised
+OUT float v_curvature;
 
 void main() {
     vec4 world = u_model * vec4(in_pos, 1.0);
@@ -34,5 +36,6 @@ void main() {
     v_light_ts = vec3(dot(to_light, t), dot(to_light, b), dot(to_light, n));
     v_view_ts = vec3(dot(to_eye, t), dot(to_eye, b), dot(to_eye, n));
     v_uv = in_uv;
+    v_curvature = in_curvature;
     gl_Position = u_view_proj * world;
 }

@@ -56,3 +56,16 @@ vec3 linear_to_srgb(vec3 c) {
                 c.g <= 0.0031308 ? lo.g : hi.g,
                 c.b <= 0.0031308 ? lo.b : hi.b);
 }
+
+// Schlick 1994, "An Inexpensive BRDF Model for Physically-based Rendering".
+// F0 = ((n - 1) / (n + 1))^2 = 0.028 for skin, n = 1.4 (d'Eon and Luebke,
+// GPU Gems 3 ch. 14). Used by the corrected model and the techniques beyond
+// the paper (skin_physical.glsl).
+const float F0_SKIN = 0.028;
+float F_Schlick(float VoH) {
+    float f = pow_safe(1.0 - clamp(VoH, 0.0, 1.0), 5.0);
+    return F0_SKIN + (1.0 - F0_SKIN) * f;
+}
+// Schlick's F averaged over the hemisphere, cosine-weighted:
+// 2 * integral of F(mu) mu dmu = F0 + (1 - F0) / 21.
+const float F_AVG = F0_SKIN + (1.0 - F0_SKIN) / 21.0;

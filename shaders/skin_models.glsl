@@ -132,18 +132,6 @@ vec3 shade_baked(vec3 N, vec3 V, vec3 K, vec3 Z, float lobe, float Cnoise) {
 #endif
 
 #ifdef MODEL_CORRECTED
-// Schlick 1994, "An Inexpensive BRDF Model for Physically-based Rendering".
-// F0 = ((n - 1) / (n + 1))^2 = 0.028 for skin, n = 1.4 (d'Eon and Luebke,
-// GPU Gems 3 ch. 14).
-const float F0_SKIN = 0.028;
-float F_Schlick(float VoH) {
-    float f = pow_safe(1.0 - clamp(VoH, 0.0, 1.0), 5.0);
-    return F0_SKIN + (1.0 - F0_SKIN) * f;
-}
-// Schlick's F averaged over the hemisphere, cosine-weighted:
-// 2 * integral of F(mu) mu dmu = F0 + (1 - F0) / 21.
-const float F_AVG = F0_SKIN + (1.0 - F0_SKIN) / 21.0;
-
 vec3 decode(vec3 c) { return srgb_to_linear(c); }
 vec3 encode(vec3 c) { return linear_to_srgb(clamp(c, 0.0, 1.0)); }
 

@@ -604,6 +604,9 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
     let (w, h) = if a.quick { HEAD_SIZE_QUICK } else { HEAD_SIZE };
     let inputs = probe_inputs(n);
     let stress = stress_cases();
+    // Issue 7: the brute-force diffusion reference, drawn in the same GPU
+    // run (one window per process) and compared after it.
+    let diffusion = crate::diffusion_report::prepare(&head, a.quick);
 
     // The GPU's jobs: the domain probe per model and power; the stress list
     // (linear and encoded); the guard proof on the safe inputs.
@@ -655,6 +658,7 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
             params,
         }),
         glsl: None,
+        diffusion: Some(diffusion.request.clone()),
     };
     let out = gpu::run(req)?;
 
@@ -935,6 +939,13 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
         let _ = writeln!(gc, "{},{n},{same},{same8}", model.name());
     }
     write("guards.csv", &gc)?;
+    match &out.diffusion {
+        Some(Ok(d)) => {
+            crate::diffusion_report::report(&diffusion, d, &a.out)?;
+        }
+        Some(Err(e)) => return Err(format!("accuracy (diffusion): {e}")),
+        None => {}
+    }
     println!("wrote {}", a.out.display());
     Ok(())
 }

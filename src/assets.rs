@@ -18,6 +18,10 @@ pub struct HeadAssets {
     pub normal: Image,
     /// Gaussian noise for the specular term: data.
     pub noise: Image,
+    /// Tissue thickness for translucency (issue 7): R = thickness, 255 =
+    /// [`crate::head::THICKNESS_MM_AT_255`]. The default head has one; a
+    /// loaded head has one only from `--thickness`.
+    pub thickness: Option<Image>,
     /// Lines for stderr about what was repaired or assumed.
     pub notes: Vec<String>,
 }

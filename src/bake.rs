@@ -274,6 +274,7 @@ mod tests {
             subdermal: Image::filled(4, 4, texel),
             normal: Image::filled(4, 4, [128, 128, 255, 255]),
             noise: Image::filled(4, 4, [128, 128, 128, 128]),
+            thickness: None,
             notes: vec![],
         };
         let m = crate::shading::PAPER_MATERIAL;

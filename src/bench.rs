@@ -4,6 +4,7 @@
 //! chart. With `--baseline FILE.json` it compares the ratios with an earlier
 //! run and exits 3 when one got worse by more than the run-to-run noise.
 
+pub mod cpu;
 pub mod report;
 pub mod variants;
 
@@ -13,6 +14,7 @@ use std::sync::{Arc, Mutex};
 use crate::chart;
 use crate::cli::{DEFAULT_HEIGHT, DEFAULT_WIDTH, MAX_SIZE_PX};
 use crate::gpu::bench::{BenchStage, Config, Output};
+use crate::visibility::{self, Sphere};
 use report::{RunInfo, DEFAULT_NOISE_RATIO};
 
 pub const USAGE: &str = "\
@@ -49,7 +51,14 @@ struct Args {
     out: PathBuf,
     baseline: Option<PathBuf>,
     noise: f64,
+    /// Batches of the own-work measurement (src/bench/cpu.rs).
+    own_work_batches: usize,
 }
+
+/// Own-work batches of a full run (10 000 frames, well under a second) and
+/// of `--quick`.
+const OWN_WORK_BATCHES: usize = 200;
+const OWN_WORK_BATCHES_QUICK: usize = 20;
 
 fn parse(args: Vec<String>) -> Result<Option<Args>, String> {
     let mut a = Args {
@@ -66,6 +75,7 @@ fn parse(args: Vec<String>) -> Result<Option<Args>, String> {
         out: PathBuf::from("out/bench"),
         baseline: None,
         noise: DEFAULT_NOISE_RATIO,
+        own_work_batches: OWN_WORK_BATCHES,
     };
     let mut it = args.into_iter();
     while let Some(arg) = it.next() {
@@ -106,6 +116,7 @@ fn parse(args: Vec<String>) -> Result<Option<Args>, String> {
             "--quick" => {
                 (a.cfg.width, a.cfg.height) = (640, 360);
                 (a.cfg.frames, a.cfg.warmup, a.cfg.error_poses) = (8, 2, 2);
+                a.own_work_batches = OWN_WORK_BATCHES_QUICK;
             }
             "--baseline" => a.baseline = Some(value("--baseline")?.into()),
             "--noise" => {
@@ -196,7 +207,7 @@ fn write_chart(
 
 /// Turns the samples into the reports and writes them; returns the exit
 /// status (0, or EXIT_REGRESSION).
-fn report(a: &Args, head_name: &str, out: Output) -> Result<i32, String> {
+fn report(a: &Args, head_name: &str, sphere: Sphere, out: Output) -> Result<i32, String> {
     let names: Vec<(String, String, Option<f64>)> = a
         .cfg
         .variants
@@ -210,6 +221,14 @@ fn report(a: &Args, head_name: &str, out: Output) -> Result<i32, String> {
         .position(|v| v.name == variants::FLOOR)
         .unwrap_or(0);
     let rows = report::rows(&names, &out.samples, floor);
+    // Our own per-frame work without GL, after the GL frames so that it
+    // does not share the cores with llvmpipe's threads.
+    let own = cpu::measure(a.own_work_batches, a.cfg.width, a.cfg.height, sphere);
+    let paper_submit = rows
+        .iter()
+        .find(|r| r.name == variants::REFERENCE)
+        .and_then(|r| r.cpu)
+        .map(|s| s.p50);
     let info = RunInfo {
         renderer: out.gl.renderer.clone(),
         gl_version: out.gl.version.clone(),
@@ -220,8 +239,12 @@ fn report(a: &Args, head_name: &str, out: Output) -> Result<i32, String> {
         head: head_name.to_string(),
         triangles: out.triangles.0,
         lod_triangles: out.triangles.1,
+        own_work_ms: own.map(|w| (w.total.p50, w.total.p95)),
     };
-    let md = report::markdown(&info, &rows);
+    let mut md = report::markdown(&info, &rows);
+    if let Some(w) = &own {
+        md.push_str(&cpu::markdown(w, paper_submit));
+    }
     print!("{md}");
     let stem = output_stem(&a.out)?;
     write_new(&stem.with_extension("md"), md.as_bytes())?;
@@ -287,6 +310,7 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
         ..Default::default()
     };
     let head = crate::load::head(&opts)?;
+    let sphere = visibility::bounding_sphere(&head.mesh.positions);
     let head_name = head_path.map_or("built-in head".to_string(), |p| {
         p.file_name()
             .map_or(String::new(), |n| n.to_string_lossy().into_owned())
@@ -317,7 +341,7 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
             ..args.cfg
         };
         let done = Box::new(move |out: Output| {
-            let r = report(&args, &head_name, out);
+            let r = report(&args, &head_name, sphere, out);
             *sink.lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
         });
         match BenchStage::new(&head, cfg, done) {

@@ -3,6 +3,7 @@
 //! per variant, the Pareto front joined and ringed. Plain code, no GL.
 
 use crate::font;
+use crate::plot::Canvas;
 
 pub const WIDTH: u32 = 960;
 pub const HEIGHT: u32 = 600;
@@ -11,8 +12,6 @@ const LEFT: i32 = 70;
 const RIGHT: i32 = 150;
 const TOP: i32 = 40;
 const BOTTOM: i32 = 50;
-/// Glyphs are drawn at this many pixels per font pixel.
-const TEXT_SCALE: i32 = 1;
 
 const WHITE: [u8; 3] = [255, 255, 255];
 const AXIS: [u8; 3] = [40, 40, 40];
@@ -48,76 +47,10 @@ fn error_axis(e: f64) -> f64 {
     (1.0 + e.max(0.0)).log10()
 }
 
-struct Canvas {
-    rgb: Vec<u8>,
-}
-
-impl Canvas {
-    fn put(&mut self, x: i32, y: i32, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as u32) < WIDTH && (y as u32) < HEIGHT {
-            let i = ((y as u32 * WIDTH + x as u32) * 3) as usize;
-            self.rgb[i..i + 3].copy_from_slice(&c);
-        }
-    }
-
-    fn line(&mut self, (x0, y0): (i32, i32), (x1, y1): (i32, i32), c: [u8; 3]) {
-        let n = (x1 - x0).abs().max((y1 - y0).abs()).max(1);
-        for k in 0..=n {
-            let t = k as f64 / n as f64;
-            let x = x0 as f64 + (x1 - x0) as f64 * t;
-            let y = y0 as f64 + (y1 - y0) as f64 * t;
-            self.put(x.round() as i32, y.round() as i32, c);
-        }
-    }
-
-    fn disc(&mut self, x: i32, y: i32, r: i32, c: [u8; 3]) {
-        for dy in -r..=r {
-            for dx in -r..=r {
-                if dx * dx + dy * dy <= r * r {
-                    self.put(x + dx, y + dy, c);
-                }
-            }
-        }
-    }
-
-    fn ring(&mut self, x: i32, y: i32, r: i32, c: [u8; 3]) {
-        for dy in -r..=r {
-            for dx in -r..=r {
-                let d = dx * dx + dy * dy;
-                if d <= r * r && d > (r - 2) * (r - 2) {
-                    self.put(x + dx, y + dy, c);
-                }
-            }
-        }
-    }
-
-    fn text(&mut self, atlas: &(u32, u32, Vec<u8>), x: i32, y: i32, s: &str, c: [u8; 3]) {
-        let (aw, _, px) = atlas;
-        for (i, ch) in s.chars().enumerate() {
-            let (cx, cy) = font::cell_origin(font::cell_of(ch));
-            for gy in 0..font::GLYPH_H {
-                for gx in 0..font::GLYPH_W {
-                    if px[((cy + gy) * aw + cx + gx) as usize] != 0 {
-                        let ox = x + (i as i32 * font::CELL_W as i32 + gx as i32) * TEXT_SCALE;
-                        let oy = y + gy as i32 * TEXT_SCALE;
-                        for sy in 0..TEXT_SCALE {
-                            for sx in 0..TEXT_SCALE {
-                                self.put(ox + sx, oy + sy, c);
-                            }
-                        }
-                    }
-                }
-            }
-        }
-    }
-}
-
 /// The chart as RGB8, rows top-down, `WIDTH` x `HEIGHT`.
 pub fn render(title: &str, x_label: &str, points: &[Point]) -> Vec<u8> {
     let atlas = font::atlas();
-    let mut c = Canvas {
-        rgb: WHITE.repeat((WIDTH * HEIGHT) as usize),
-    };
+    let mut c = Canvas::new(WIDTH, HEIGHT, WHITE);
     let (x0, x1) = (LEFT, WIDTH as i32 - RIGHT);
     let (y0, y1) = (HEIGHT as i32 - BOTTOM, TOP);
     let max_cost = points.iter().map(|p| p.cost).fold(1.0f64, f64::max) * 1.05;

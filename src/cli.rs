@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use crate::glsl::Dialect;
 use crate::shading::{Model, Terms};
+use crate::technique::{self, Diffusion, Look, Specular, Technique};
 
 pub const USAGE: &str = "\
 skin-sample: real-time skin rendering (Maj, \"Real-time skin shader in GLSL\")
@@ -13,13 +14,23 @@ usage: skin-sample [OPTIONS]
        skin-sample accuracy [--help]   GPU against the CPU reference
        skin-sample bench [--help]      run time against error, every variant
        skin-sample soak [--help]       a long run: memory, GL errors, drift
+       skin-sample plot-profile FILE.png  the diffusion profile and kernels
 
   --head FILE.obj        a head to show instead of the built-in one
   --albedo FILE          its colour map (PNG or JPEG); default: from the MTL
   --normal FILE          its tangent-space normal map; default: from the MTL
   --epidermal FILE       a painted epidermal layer (default: derived)
   --subdermal FILE       a painted sub-dermal layer (default: derived)
-  --model NAME           paper | corrected (default paper)
+  --thickness FILE       its thickness map (R, 255 = 40 mm) for translucency
+  --model NAME           paper | corrected | preintegrated | sss (default
+                         paper); the last two diffuse the light under the
+                         skin (docs/MODEL.md, \"Beyond the paper\")
+  --specular NAME        blinn | kelemen: the lobe of preintegrated and sss
+  --no-translucency      no light through ears and nostrils
+  --hdr                  render into a float target, tone map (ACES) last
+  --exposure EV          with --hdr: stops of exposure (default 0)
+  --light-intensity X    light colour times X (default 1; HDR lets it pass 1)
+  --sss-samples N        the sss blur's taps: 11, 17 or 25 (default 17)
   --terms LIST           terms on, any of a,d,s,n (ambient, diffuse,
                          specular, noise); default adsn
   --frames N             render N frames on the fixed path, print a JSON
@@ -51,7 +62,10 @@ pub struct Options {
     pub normal: Option<PathBuf>,
     pub epidermal: Option<PathBuf>,
     pub subdermal: Option<PathBuf>,
+    pub thickness: Option<PathBuf>,
     pub model: Model,
+    pub diffusion: Diffusion,
+    pub technique: Technique,
     pub terms: Terms,
     pub frames: Option<u64>,
     pub still: bool,
@@ -74,7 +88,10 @@ impl Default for Options {
             normal: None,
             epidermal: None,
             subdermal: None,
+            thickness: None,
             model: Model::Paper,
+            diffusion: Diffusion::None,
+            technique: Technique::default(),
             terms: Terms::ALL_ON,
             frames: None,
             still: false,
@@ -92,7 +109,7 @@ impl Default for Options {
 }
 
 /// What the command line asks for. The subcommands parse their own
-/// arguments (src/accuracy.rs, src/bench.rs, src/soak.rs).
+/// arguments (src/accuracy.rs, src/bench.rs, src/soak.rs, src/plot.rs).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
     Run(Box<Options>),
@@ -100,6 +117,7 @@ pub enum Command {
     Accuracy(Vec<String>),
     Bench(Vec<String>),
     Soak(Vec<String>),
+    PlotProfile(Vec<String>),
 }
 
 pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String> {
@@ -108,6 +126,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
         Some("accuracy") => return Ok(Command::Accuracy(it.skip(1).collect())),
         Some("bench") => return Ok(Command::Bench(it.skip(1).collect())),
         Some("soak") => return Ok(Command::Soak(it.skip(1).collect())),
+        Some("plot-profile") => return Ok(Command::PlotProfile(it.skip(1).collect())),
         _ => {}
     }
     let mut o = Options::default();
@@ -123,10 +142,38 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             "--normal" => o.normal = Some(value("--normal")?.into()),
             "--epidermal" => o.epidermal = Some(value("--epidermal")?.into()),
             "--subdermal" => o.subdermal = Some(value("--subdermal")?.into()),
+            "--thickness" => o.thickness = Some(value("--thickness")?.into()),
             "--model" => {
                 let v = value("--model")?;
-                o.model = Model::parse(&v)
-                    .ok_or_else(|| format!("--model: unknown model '{v}' (paper, corrected)"))?;
+                let look = Look::parse(&v)
+                    .ok_or_else(|| format!("--model: unknown model '{v}' ({})", Look::NAMES))?;
+                (o.model, o.diffusion) = look.split();
+            }
+            "--specular" => {
+                o.technique.specular = match value("--specular")?.as_str() {
+                    "blinn" => Specular::BlinnPhong,
+                    "kelemen" => Specular::Kelemen,
+                    v => return Err(format!("--specular: expected blinn or kelemen, got '{v}'")),
+                }
+            }
+            "--no-translucency" => o.technique.translucency = false,
+            "--hdr" => o.technique.hdr = true,
+            "--exposure" => {
+                let r = technique::EXPOSURE_RANGE_EV;
+                o.technique.exposure_ev = parse_in("--exposure", &value("--exposure")?, -r, r)?;
+            }
+            "--light-intensity" => {
+                let (lo, hi) = technique::LIGHT_INTENSITY_RANGE;
+                let v = value("--light-intensity")?;
+                o.technique.light_intensity = parse_in("--light-intensity", &v, lo, hi)?;
+            }
+            "--sss-samples" => {
+                let v = value("--sss-samples")?;
+                o.technique.sss_samples = v
+                    .parse()
+                    .ok()
+                    .filter(|n| technique::SSS_SAMPLE_COUNTS.contains(n))
+                    .ok_or_else(|| format!("--sss-samples: expected 11, 17 or 25, got '{v}'"))?;
             }
             "--terms" => o.terms = parse_terms(&value("--terms")?)?,
             "--frames" => {
@@ -161,7 +208,11 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
         return Err("--screenshot: needs --frames N (the last frame is written)".into());
     }
     if o.head.is_none() {
-        for (name, v) in [("--albedo", &o.albedo), ("--normal", &o.normal)] {
+        for (name, v) in [
+            ("--albedo", &o.albedo),
+            ("--normal", &o.normal),
+            ("--thickness", &o.thickness),
+        ] {
             if v.is_some() {
                 return Err(format!(
                     "{name}: needs --head (the built-in head has its own)"
@@ -182,6 +233,13 @@ fn parse_terms(v: &str) -> Result<Terms, String> {
         specular: v.contains('s'),
         noise: v.contains('n'),
     })
+}
+
+fn parse_in(name: &str, v: &str, lo: f32, hi: f32) -> Result<f32, String> {
+    v.parse::<f32>()
+        .ok()
+        .filter(|x| (lo..=hi).contains(x))
+        .ok_or_else(|| format!("{name}: expected a number from {lo} to {hi}, got '{v}'"))
 }
 
 fn parse_size(v: &str) -> Result<(u32, u32), String> {
@@ -243,6 +301,22 @@ mod tests {
         assert!(o.terms.ambient && o.terms.specular && !o.terms.diffuse && !o.terms.noise);
         assert_eq!(o.camera, Some([0.0, 0.1, 500.0]));
         assert_eq!(o.glsl, Some(Dialect::Es300));
+        let o = run(&[
+            "--model",
+            "sss",
+            "--hdr",
+            "--specular",
+            "kelemen",
+            "--sss-samples",
+            "25",
+        ]);
+        let o = o.unwrap();
+        assert_eq!(
+            (o.model, o.diffusion),
+            (Model::Corrected, Diffusion::ScreenSpace)
+        );
+        assert!(o.technique.hdr && o.technique.specular == Specular::Kelemen);
+        assert_eq!(o.technique.sss_samples, 25);
     }
 
     #[test]
@@ -254,6 +328,10 @@ mod tests {
             (&["--frames", "0"], "--frames"),
             (&["--frames"], "missing value"),
             (&["--model", "pbr"], "--model"),
+            (&["--specular", "ggx"], "--specular"),
+            (&["--exposure", "99"], "--exposure"),
+            (&["--light-intensity", "-1"], "--light-intensity"),
+            (&["--sss-samples", "12"], "--sss-samples"),
             (&["--terms", "x"], "--terms"),
             (&["--camera", "1,2"], "--camera"),
             (&["--light", "1,NaN,3"], "--light"),

@@ -8,6 +8,7 @@ use miniquad::{KeyCode, KeyMods, MouseButton, TouchPhase};
 use crate::camera::OrbitCamera;
 use crate::light::Light;
 use crate::shading::{Model, Terms};
+use crate::technique::{Diffusion, Look, Specular, Technique};
 
 /// Radians of orbit per pixel of drag.
 pub const ORBIT_RAD_PER_PX: f32 = 0.006;
@@ -31,16 +32,26 @@ pub struct SceneState {
     pub camera: OrbitCamera,
     pub light: Light,
     pub model: Model,
+    /// How light diffuses under the skin: with `model` it names the look
+    /// (src/technique.rs Look).
+    pub diffusion: Diffusion,
+    pub technique: Technique,
     pub terms: Terms,
     pub hud: bool,
 }
 
 impl SceneState {
+    pub fn look(&self) -> Look {
+        Look::of(self.model, self.diffusion)
+    }
+
     pub fn new(model: Model, terms: Terms, hud: bool) -> SceneState {
         SceneState {
             camera: OrbitCamera::default(),
             light: Light::default(),
             model,
+            diffusion: Diffusion::None,
+            technique: Technique::default(),
             terms,
             hud,
         }
@@ -58,6 +69,12 @@ pub enum Action {
     ToggleSpecular,
     ToggleNoise,
     ToggleHud,
+    ToggleTranslucency,
+    ToggleSpecularLobe,
+    ToggleHdr,
+    Exposure(i8),
+    LightIntensity(i8),
+    NextSssSamples,
     Quit,
 }
 
@@ -135,6 +152,14 @@ fn action_for(key: KeyCode) -> Option<Action> {
         Key3 => Action::ToggleSpecular,
         Key4 => Action::ToggleNoise,
         H | F1 => Action::ToggleHud,
+        T => Action::ToggleTranslucency,
+        P => Action::ToggleSpecularLobe,
+        X => Action::ToggleHdr,
+        LeftBracket => Action::Exposure(-1),
+        RightBracket => Action::Exposure(1),
+        Comma => Action::LightIntensity(-1),
+        Period => Action::LightIntensity(1),
+        G => Action::NextSssSamples,
         Escape => Action::Quit,
         _ => return None,
     })
@@ -329,12 +354,23 @@ impl Controls {
             match a {
                 Action::ResetCamera => s.camera = OrbitCamera::default(),
                 Action::ToggleLightOrbit => s.light.orbiting = !s.light.orbiting,
-                Action::NextModel => s.model = s.model.next(),
+                Action::NextModel => (s.model, s.diffusion) = s.look().next().split(),
                 Action::ToggleAmbient => s.terms.ambient = !s.terms.ambient,
                 Action::ToggleDiffuse => s.terms.diffuse = !s.terms.diffuse,
                 Action::ToggleSpecular => s.terms.specular = !s.terms.specular,
                 Action::ToggleNoise => s.terms.noise = !s.terms.noise,
                 Action::ToggleHud => s.hud = !s.hud,
+                Action::ToggleTranslucency => s.technique.translucency = !s.technique.translucency,
+                Action::ToggleSpecularLobe => {
+                    s.technique.specular = match s.technique.specular {
+                        Specular::BlinnPhong => Specular::Kelemen,
+                        Specular::Kelemen => Specular::BlinnPhong,
+                    }
+                }
+                Action::ToggleHdr => s.technique.hdr = !s.technique.hdr,
+                Action::Exposure(steps) => s.technique.step_exposure(steps as f32),
+                Action::LightIntensity(steps) => s.technique.step_intensity(steps as f32),
+                Action::NextSssSamples => s.technique.next_sss_samples(),
                 Action::Quit => keep_running = false,
             }
         }
@@ -446,6 +482,38 @@ mod tests {
         assert_eq!(s.camera, OrbitCamera::default());
         c.key_down(KeyCode::Escape, no_mods(), false);
         assert!(!c.apply(&mut s, 0.0, 720.0));
+    }
+
+    #[test]
+    fn technique_keys_switch_the_look_and_settings() {
+        let mut s = scene();
+        let t0 = s.technique;
+        let mut c = Controls::default();
+        for k in [
+            KeyCode::T,
+            KeyCode::P,
+            KeyCode::X,
+            KeyCode::RightBracket,
+            KeyCode::Period,
+            KeyCode::G,
+        ] {
+            c.key_down(k, no_mods(), false);
+        }
+        c.apply(&mut s, 0.0, 720.0);
+        let t = s.technique;
+        assert_eq!(t.translucency, !t0.translucency);
+        assert_ne!(t.specular, t0.specular);
+        assert_eq!(t.hdr, !t0.hdr);
+        assert!(t.exposure_ev > t0.exposure_ev && t.light_intensity > t0.light_intensity);
+        assert_ne!(t.sss_samples, t0.sss_samples);
+        let mut looks = vec![s.look()];
+        for _ in 0..Look::ALL.len() {
+            c.key_down(KeyCode::M, no_mods(), false);
+            c.apply(&mut s, 0.0, 720.0);
+            looks.push(s.look());
+        }
+        assert_eq!(looks.first(), looks.last());
+        assert!(looks.contains(&Look::ScreenSpace) && looks.contains(&Look::PreIntegrated));
     }
 
     #[test]

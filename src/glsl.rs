@@ -57,6 +57,11 @@ pub const CAPTURE_FRAG: &str = include_str!("../shaders/capture.frag");
 pub const FLAT_FRAG: &str = include_str!("../shaders/flat.frag");
 pub const UNLIT_FRAG: &str = include_str!("../shaders/unlit.frag");
 pub const BLINN_FRAG: &str = include_str!("../shaders/blinn.frag");
+pub const SKIN_PHYSICAL: &str = include_str!("../shaders/skin_physical.glsl");
+pub const SKIN_PHYSICAL_FRAG: &str = include_str!("../shaders/skin_physical.frag");
+pub const POST_VERT: &str = include_str!("../shaders/post.vert");
+pub const SSS_BLUR_FRAG: &str = include_str!("../shaders/sss_blur.frag");
+pub const TONEMAP_FRAG: &str = include_str!("../shaders/tonemap.frag");
 
 /// The version line and the dialect macros. `highp` everywhere precision
 /// qualifiers exist, samplers included: GLSL ES 1.00 leaves samplers at lowp
@@ -304,6 +309,125 @@ pub fn capture_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) 
     )
 }
 
+/// The passes of the techniques beyond the paper that draw the head
+/// (shaders/skin_physical.frag): name and switch.
+pub const PHYSICAL_PASSES: [(&str, &str); 5] = [
+    ("local", "DIFFUSE_LOCAL"),
+    ("preintegrated", "DIFFUSE_PREINTEGRATED"),
+    ("irradiance", "PASS_IRRADIANCE"),
+    ("screen", "DIFFUSE_SCREEN"),
+    ("texture", "DIFFUSE_TEXTURE"),
+];
+
+/// Numbers the techniques beyond the paper take as `#define`s, from their
+/// owners (src/head, src/preintegrated.rs).
+#[derive(Clone, Copy, Debug)]
+pub struct PhysicalConstants {
+    /// Thickness in mm where the thickness map reads 1.0.
+    pub thickness_mm_at_one: f32,
+    /// Curvature (1/mm) at the pre-integrated table's last row.
+    pub kappa_max_per_mm: f32,
+    /// The table's texels: N.L columns, curvature rows.
+    pub table_size: [f32; 2],
+}
+
+/// The six-Gaussian profile (src/profile.rs) as `#define`s: PROFILE_Wi a
+/// vec3 of the channels' weights, PROFILE_Vi the variance in mm².
+fn profile_defines() -> Vec<(&'static str, String)> {
+    const W: [&str; 6] = [
+        "PROFILE_W0",
+        "PROFILE_W1",
+        "PROFILE_W2",
+        "PROFILE_W3",
+        "PROFILE_W4",
+        "PROFILE_W5",
+    ];
+    const V: [&str; 6] = [
+        "PROFILE_V0",
+        "PROFILE_V1",
+        "PROFILE_V2",
+        "PROFILE_V3",
+        "PROFILE_V4",
+        "PROFILE_V5",
+    ];
+    let w = crate::profile::WEIGHTS;
+    let mut out = Vec::new();
+    for i in 0..6 {
+        let f = |c: usize| float_literal(w[c][i] as f32);
+        out.push((W[i], format!("vec3({}, {}, {})", f(0), f(1), f(2))));
+        out.push((V[i], float_literal(crate::profile::VARIANCES_MM2[i] as f32)));
+    }
+    out
+}
+
+/// The head program of one pass beyond the paper; `linear` writes linear
+/// colour for the HDR target (OUTPUT_LINEAR).
+pub fn physical_sources(
+    dialect: Dialect,
+    pass_switch: &str,
+    linear: bool,
+    k: &SkinConstants,
+    p: &PhysicalConstants,
+) -> (String, String) {
+    let mut defines = vec![(pass_switch, "1".to_string())];
+    if linear {
+        defines.push(("OUTPUT_LINEAR", "1".to_string()));
+    }
+    defines.extend(constant_defines(k));
+    defines.extend(profile_defines());
+    defines.push(("THICKNESS_MM_AT_ONE", float_literal(p.thickness_mm_at_one)));
+    defines.push(("PREINTEGRATED_KAPPA_MAX", float_literal(p.kappa_max_per_mm)));
+    let [w, h] = p.table_size.map(float_literal);
+    defines.push(("PREINTEGRATED_SIZE", format!("vec2({w}, {h})")));
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &defines,
+            &[SKIN_COMMON, SKIN_PHYSICAL, SKIN_PHYSICAL_FRAG],
+        ),
+    )
+}
+
+/// The separable blur of screen-space scattering with `samples` taps.
+pub fn sss_blur_sources(dialect: Dialect, samples: usize) -> (String, String) {
+    let defines = [("SSS_SAMPLES", samples.to_string())];
+    (
+        assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
+        assemble(dialect, Stage::Fragment, &defines, &[SSS_BLUR_FRAG]),
+    )
+}
+
+/// The last pass: `aces` tone maps, otherwise the colour is clamped.
+pub fn tonemap_sources(dialect: Dialect, aces: bool, k: &SkinConstants) -> (String, String) {
+    let mut defines = constant_defines(k).to_vec();
+    if aces {
+        defines.push(("TONEMAP_ACES", "1".to_string()));
+    }
+    (
+        assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &defines,
+            &[SKIN_COMMON, TONEMAP_FRAG],
+        ),
+    )
+}
+
+/// The issue-2 models writing linear colour, for the HDR target.
+pub fn skin_linear_sources(
+    dialect: Dialect,
+    model_define: &str,
+    switches: &[(&str, String)],
+    k: &SkinConstants,
+) -> (String, String) {
+    let mut s = switches.to_vec();
+    s.push(("OUTPUT_LINEAR", "1".to_string()));
+    skin_permutation_sources(dialect, model_define, &s, k)
+}
+
 /// Every program the sample builds, for validation: (name, vertex, fragment).
 pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String, String)> {
     let mut out = Vec::new();
@@ -330,6 +454,29 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
     }
     let (vs, fs) = capture_sources(dialect, k);
     out.push(("capture".to_string(), vs, fs));
+    for model in SKIN_MODEL_DEFINES {
+        let (vs, fs) = skin_linear_sources(dialect, model, &[], k);
+        out.push((format!("skin-{model}-linear"), vs, fs));
+    }
+    let p = PhysicalConstants {
+        thickness_mm_at_one: 40.0,
+        kappa_max_per_mm: 0.5,
+        table_size: [128.0, 32.0],
+    };
+    for (name, switch) in PHYSICAL_PASSES {
+        for linear in [false, true] {
+            let (vs, fs) = physical_sources(dialect, switch, linear, k, &p);
+            out.push((format!("physical-{name}-linear{linear}"), vs, fs));
+        }
+    }
+    for n in crate::profile::KERNEL_SAMPLE_COUNTS {
+        let (vs, fs) = sss_blur_sources(dialect, n);
+        out.push((format!("sss-blur-{n}"), vs, fs));
+    }
+    for aces in [false, true] {
+        let (vs, fs) = tonemap_sources(dialect, aces, k);
+        out.push((format!("tonemap-aces{aces}"), vs, fs));
+    }
     for (name, vs, fs) in [
         ("marker", MARKER_VERT, MARKER_FRAG),
         ("hud", HUD_VERT, HUD_FRAG),

@@ -48,6 +48,10 @@ pub struct HudInfo<'a> {
     pub renderer: &'a str,
     pub glsl: &'a str,
     pub gpu_timer: bool,
+    /// The look and settings that run, after the context's fallbacks
+    /// (src/technique.rs effective()).
+    pub look: crate::technique::Look,
+    pub technique: crate::technique::Technique,
 }
 
 pub struct HudLayout {
@@ -141,7 +145,7 @@ impl HudLayout {
             "MODEL {} (M)   {} GLSL {}\n\
              [1] AMBIENT {}  [2] DIFFUSE {}  [3] SPECULAR {}  [4] NOISE {}\n\
              FRAME {:6.2} MS  {:6.1} FPS   CPU {:5.2} MS   GPU ",
-            scene.model.name(),
+            info.look.name(),
             info.renderer,
             info.glsl,
             on(t.ambient),
@@ -173,7 +177,22 @@ impl HudLayout {
             },
             graph_top(stats)
         );
-        let lines = 4.0;
+        let x = &info.technique;
+        let _ = write!(
+            self.text,
+            "\n[T] TRANSLUCENT {} [P] {} [G] SSS {}\n\
+             [X] HDR {} EXPOSURE {:+.1} [ ]  LIGHT X{:.2} , .",
+            on(x.translucency),
+            match x.specular {
+                crate::technique::Specular::BlinnPhong => "BLINN  ",
+                crate::technique::Specular::Kelemen => "KELEMEN",
+            },
+            x.sss_samples,
+            on(x.hdr),
+            x.exposure_ev,
+            x.light_intensity,
+        );
+        let lines = 6.0;
         let panel_w = 64.0 * font::CELL_W as f32 * TEXT_SCALE;
         let panel_h = lines * font::CELL_H as f32 * TEXT_SCALE + GRAPH_HEIGHT_PX + 3.0 * MARGIN_PX;
         self.rect(MARGIN_PX * 0.5, MARGIN_PX * 0.5, panel_w, panel_h, PANEL);

@@ -8,27 +8,113 @@ use glam::{Vec2, Vec3};
 
 use crate::assets::HeadAssets;
 use crate::cli::Options;
+use crate::clock::Clock;
 use crate::images::{self, Image};
+use crate::startup::{self, Phases};
 use crate::{default_head, layers, mesh, noise};
 
 /// The embedded default head, made by build.rs (src/head).
 pub fn default_head() -> Result<HeadAssets, String> {
-    let raw = default_head::mesh();
-    let positions: Vec<Vec3> = raw.positions.iter().map(|p| Vec3::from_array(*p)).collect();
-    let uvs: Vec<Vec2> = raw.uvs.iter().map(|t| Vec2::from_array(*t)).collect();
-    let (mesh, notes) = mesh::build_mesh(&positions, Some(&uvs), None, &raw.indices)
-        .map_err(|e| format!("built-in head: {e}"))?;
-    let embedded = |name: &str, bytes: &[u8]| {
-        images::decode_image(bytes, Path::new(name)).map_err(|e| e.to_string())
+    default_head_timed(&mut Phases::new(Clock::start()))
+}
+
+/// [`default_head`], its phases marked on `phases` (src/startup.rs).
+///
+/// Nothing is derived here: build.rs made the two scatter layers from the
+/// albedo, so start-up only decodes. On the desktop the mesh (normals and
+/// tangents) and the noise are built on a second thread while this one
+/// decodes the five PNGs: the two halves took about the same time
+/// (docs/PERFORMANCE.md, "Start-up").
+pub fn default_head_timed(phases: &mut Phases) -> Result<HeadAssets, String> {
+    let build_mesh = || {
+        let raw = default_head::mesh();
+        let positions: Vec<Vec3> = raw.positions.iter().map(|p| Vec3::from_array(*p)).collect();
+        let uvs: Vec<Vec2> = raw.uvs.iter().map(|t| Vec2::from_array(*t)).collect();
+        mesh::build_mesh(&positions, Some(&uvs), None, &raw.indices)
+            .map_err(|e| format!("built-in head: {e}"))
     };
-    let dermal = embedded("built-in head albedo", default_head::albedo_png())?;
-    let normal = embedded("built-in head normal map", default_head::normal_png())?;
-    finish(mesh, dermal, normal, None, None, notes)
+    let geometry = || {
+        let (mesh, mesh_ms) = startup::timed(build_mesh);
+        let (noise, noise_ms) =
+            startup::timed(|| noise::gaussian_texture(noise::NOISE_SIZE, noise::NOISE_SEED));
+        (mesh, noise, mesh_ms, noise_ms)
+    };
+    let decode_all = || {
+        startup::timed(|| -> Result<[Image; 5], String> {
+            let decode = |name: &str, bytes: &[u8]| {
+                images::decode_image(bytes, Path::new(name)).map_err(|e| e.to_string())
+            };
+            Ok([
+                decode("built-in head albedo", default_head::albedo_png())?,
+                decode("built-in head normal map", default_head::normal_png())?,
+                decode(
+                    "built-in head epidermal layer",
+                    default_head::epidermal_png(),
+                )?,
+                decode(
+                    "built-in head sub-dermal layer",
+                    default_head::subdermal_png(),
+                )?,
+                decode("built-in head thickness map", default_head::thickness_png())?,
+            ])
+        })
+    };
+    let ((mesh, noise, mesh_ms, noise_ms), (images, decode_ms)) = join(geometry, decode_all);
+    phases.task("mesh: decode, normals, tangents", mesh_ms);
+    phases.task("noise texture", noise_ms);
+    phases.task(
+        "PNG decodes: albedo, normal, 2 layers, thickness",
+        decode_ms,
+    );
+    phases.mark(if cfg!(target_arch = "wasm32") {
+        "default head (one thread)"
+    } else {
+        "default head (two threads)"
+    });
+    let (mesh, notes) = mesh?;
+    let [dermal, normal, epidermal, subdermal, thickness] = images?;
+    Ok(HeadAssets {
+        mesh,
+        dermal,
+        epidermal,
+        subdermal,
+        normal,
+        noise,
+        thickness: Some(thickness),
+        notes,
+    })
+}
+
+/// Runs `a` on a second thread and `b` on this one, where there are threads
+/// (the web build has one).
+fn join<A: Send, B: Send>(a: impl FnOnce() -> A + Send, b: impl FnOnce() -> B + Send) -> (A, B) {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        std::thread::scope(|scope| {
+            let worker = scope.spawn(a);
+            let b = b();
+            // The worker only builds a mesh and a noise texture; a panic
+            // there is a bug, and is passed on as one.
+            let a = worker
+                .join()
+                .unwrap_or_else(|e| std::panic::resume_unwind(e));
+            (a, b)
+        })
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        (a(), b())
+    }
 }
 
 /// A head from `--head FILE.obj` and the texture options, falling back to
 /// the textures its MTL names, then to neutral skin and a flat normal map.
 pub fn user_head(obj: &Path, o: &Options) -> Result<HeadAssets, String> {
+    user_head_timed(obj, o, &mut Phases::new(Clock::start()))
+}
+
+/// [`user_head`], its phases marked on `phases`.
+pub fn user_head_timed(obj: &Path, o: &Options, phases: &mut Phases) -> Result<HeadAssets, String> {
     let loaded = mesh::load_obj(obj).map_err(|e| e.to_string())?;
     let mut m = loaded.mesh;
     mesh::normalize(&mut m);
@@ -66,7 +152,11 @@ pub fn user_head(obj: &Path, o: &Options) -> Result<HeadAssets, String> {
     };
     let epidermal = o.epidermal.as_deref().map(load).transpose()?;
     let subdermal = o.subdermal.as_deref().map(load).transpose()?;
-    finish(m, dermal, normal, epidermal, subdermal, notes)
+    let thickness = o.thickness.as_deref().map(load).transpose()?;
+    phases.mark("mesh and image files");
+    let mut head = finish(m, dermal, normal, epidermal, subdermal, notes, phases)?;
+    head.thickness = thickness;
+    Ok(head)
 }
 
 /// Derives what the user did not paint, and adds the noise texture.
@@ -77,6 +167,7 @@ fn finish(
     epidermal: Option<Image>,
     subdermal: Option<Image>,
     notes: Vec<String>,
+    phases: &mut Phases,
 ) -> Result<HeadAssets, String> {
     let (epidermal, subdermal) = match (epidermal, subdermal) {
         (Some(e), Some(s)) => (e, s),
@@ -90,21 +181,30 @@ fn finish(
             )
         }
     };
+    phases.mark("layers: UV coverage, derive");
+    let noise = noise::gaussian_texture(noise::NOISE_SIZE, noise::NOISE_SEED);
+    phases.mark("noise texture");
     Ok(HeadAssets {
         mesh,
         dermal,
         epidermal,
         subdermal,
         normal,
-        noise: noise::gaussian_texture(noise::NOISE_SIZE, noise::NOISE_SEED),
+        noise,
+        thickness: None,
         notes,
     })
 }
 
 /// The head the options ask for.
 pub fn head(o: &Options) -> Result<HeadAssets, String> {
+    head_timed(o, &mut Phases::new(Clock::start()))
+}
+
+/// [`head`], its phases marked on `phases`.
+pub fn head_timed(o: &Options, phases: &mut Phases) -> Result<HeadAssets, String> {
     match &o.head {
-        Some(p) => user_head(p, o),
-        None => default_head(),
+        Some(p) => user_head_timed(p, o, phases),
+        None => default_head_timed(phases),
     }
 }

@@ -1,14 +1,17 @@
-//! skin-sample: starts things. Parse the options, load the head (so bad
-//! input is reported before any window opens), then hand over to the Stage.
+//! skin-sample: starts things. Parse the options, load the head (a user's
+//! before any window opens, so bad input is reported first; the built-in
+//! one while the window opens), then hand over to the Stage.
 //! On the web the options come from the page URL's query (see [`web`]).
 
 use miniquad::conf::WebGLVersion;
+use skin_sample::assets::HeadAssets;
 use skin_sample::cli::{self, Command, Options};
 use skin_sample::clock::Clock;
 use skin_sample::gpu::stage::Stage;
 use skin_sample::load;
+use skin_sample::startup::{self, Phases};
 #[cfg(not(target_arch = "wasm32"))]
-use skin_sample::{accuracy, bench, screenshot, soak};
+use skin_sample::{accuracy, bench, plot, screenshot, soak};
 
 #[cfg(not(target_arch = "wasm32"))]
 fn fail(msg: &str) -> ! {
@@ -49,7 +52,13 @@ fn arguments() -> (Vec<String>, WebGLVersion) {
 
 fn main() {
     let clock = Clock::start();
-    let (args, webgl_version) = arguments();
+    let mut phases = Phases::new(clock);
+    let (mut args, webgl_version) = arguments();
+    #[cfg(not(target_arch = "wasm32"))]
+    if args.first().map(String::as_str) == Some("startup") {
+        return startup::command::main(args.split_off(1)).unwrap_or_else(|e| fail(&e));
+    }
+    let report_startup = startup::take_report_flag(&mut args);
     let opts: Options = match cli::parse(args) {
         Ok(Command::Run(o)) => *o,
         Ok(Command::Help) => {
@@ -62,8 +71,10 @@ fn main() {
         Ok(Command::Bench(args)) => return bench::main(args).unwrap_or_else(|e| fail(&e)),
         #[cfg(not(target_arch = "wasm32"))]
         Ok(Command::Soak(args)) => return soak::main(args).unwrap_or_else(|e| fail(&e)),
+        #[cfg(not(target_arch = "wasm32"))]
+        Ok(Command::PlotProfile(args)) => return plot::main(args).unwrap_or_else(|e| fail(&e)),
         #[cfg(target_arch = "wasm32")]
-        Ok(_) => fail("accuracy, bench and soak run on the desktop only"),
+        Ok(_) => fail("accuracy, bench, soak and plot-profile run on the desktop only"),
         Err(e) => usage_error(&e),
     };
     #[cfg(not(target_arch = "wasm32"))]
@@ -76,14 +87,14 @@ fn main() {
     if let Err(e) = web::check_options(&opts) {
         usage_error(&e);
     }
-    let head = load::head(&opts).unwrap_or_else(|e| fail(&e));
-    for note in &head.notes {
-        eprintln!("note: {note}");
-    }
+    phases.mark("arguments");
     #[cfg(not(target_arch = "wasm32"))]
     if let Some(path) = &opts.write_layers {
+        let head = load::head(&opts).unwrap_or_else(|e| fail(&e));
+        print_notes(&head);
         return screenshot::write_layer_sheet(path, &head).unwrap_or_else(|e| fail(&e));
     }
+    let head = PendingHead::start(&opts, clock, &mut phases);
     let conf = miniquad::conf::Conf {
         window_title: "Skin sample: Maj's real-time skin shader".to_string(),
         window_width: opts.width as i32,
@@ -100,10 +111,78 @@ fn main() {
         },
         ..Default::default()
     };
-    miniquad::start(conf, move || match Stage::new(head, &opts, clock) {
-        Ok(stage) => Box::new(stage.with_alloc_counter(counting::allocations)),
-        Err(e) => fail(&e),
+    phases.mark("window configuration");
+    miniquad::start(conf, move || {
+        // miniquad calls this once the window and its GL context exist.
+        phases.mark("window and GL context (miniquad)");
+        let head = head.wait(&mut phases);
+        let stage = Stage::new(head, &opts, clock).unwrap_or_else(|e| fail(&e));
+        phases.mark("Stage::new: shaders, textures, buffers");
+        // The first frame's end is the summary's `startup_ms`, on the same
+        // clock: `skin-sample startup` subtracts `ready_ms` from it.
+        if report_startup {
+            eprintln!("{}{}", startup::REPORT_PREFIX, phases.json());
+        }
+        Box::new(stage.with_alloc_counter(counting::allocations))
     });
+}
+
+fn print_notes(head: &HeadAssets) {
+    for note in &head.notes {
+        eprintln!("note: {note}");
+    }
+}
+
+/// The head, loaded before the window opens or while it opens.
+///
+/// A user's files load first, so that a bad file is one line on stderr
+/// before any window appears. The built-in head is no user input: on the
+/// desktop it loads on a worker while miniquad opens the window and creates
+/// the GL context, which is mostly waiting on the X server and the driver
+/// (issue 5: the two took about the same time; docs/PERFORMANCE.md). The
+/// web build has one thread and loads first.
+enum PendingHead {
+    Loaded(Box<HeadAssets>),
+    #[cfg(not(target_arch = "wasm32"))]
+    Loading(std::thread::JoinHandle<(Result<HeadAssets, String>, Phases)>),
+}
+
+impl PendingHead {
+    // The web build has no worker, so it reads neither `clock` nor the
+    // option's absence.
+    #[cfg_attr(target_arch = "wasm32", allow(unused_variables))]
+    fn start(opts: &Options, clock: Clock, phases: &mut Phases) -> PendingHead {
+        #[cfg(not(target_arch = "wasm32"))]
+        if opts.head.is_none() {
+            let opts = opts.clone();
+            return PendingHead::Loading(std::thread::spawn(move || {
+                let mut own = Phases::starting_now(clock);
+                (load::head_timed(&opts, &mut own), own)
+            }));
+        }
+        let head = load::head_timed(opts, phases).unwrap_or_else(|e| fail(&e));
+        print_notes(&head);
+        PendingHead::Loaded(Box::new(head))
+    }
+
+    /// The head, once loaded; the worker's phases join `phases` as
+    /// overlapping, and any wait for it is a phase of its own.
+    fn wait(self, phases: &mut Phases) -> HeadAssets {
+        match self {
+            PendingHead::Loaded(head) => *head,
+            #[cfg(not(target_arch = "wasm32"))]
+            PendingHead::Loading(worker) => {
+                let (head, own) = worker
+                    .join()
+                    .unwrap_or_else(|e| std::panic::resume_unwind(e));
+                phases.absorb(own);
+                phases.mark("waiting for the head after the window");
+                let head = head.unwrap_or_else(|e| fail(&e));
+                print_notes(&head);
+                head
+            }
+        }
+    }
 }
 
 /// The web side: options from the page URL's query, messages to the page.
@@ -115,7 +194,7 @@ mod web {
     use skin_sample::cli::Options;
 
     /// Query keys that are options without a value (`?still` or `?still=1`).
-    const FLAGS: [&str; 3] = ["still", "no-hud", "vsync"];
+    const FLAGS: [&str; 5] = ["still", "no-hud", "vsync", "hdr", "no-translucency"];
     /// The web-only option: `--webgl 1|2` (`?webgl=1`) forces a WebGL
     /// version; without it the page takes WebGL2 where the browser has it.
     const WEBGL_OPTION: &str = "--webgl";

@@ -14,6 +14,9 @@ pub const WEIGHTS: [[f64; 6]; 3] = [
 ];
 /// Kernels reach three standard deviations of the widest Gaussian.
 pub const KERNEL_SIGMAS: f64 = 3.0;
+/// The separable kernels' tap counts the sample builds (Jimenez et al. use
+/// 11 to 25 on consoles and PCs); screen-space scattering's setting.
+pub const KERNEL_SAMPLE_COUNTS: [usize; 3] = [11, 17, 25];
 
 /// The widest reach of the profile, mm.
 pub fn radius_mm() -> f64 {

@@ -109,6 +109,7 @@ fn gpu_matches_the_reference_within_measured_bounds() {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+    diffusion_against_the_brute_force_reference(&out);
     // A second run into the same folder is allowed (it holds the marker);
     // a foreign non-empty folder is refused before any window opens.
     let foreign = dir.join("foreign");
@@ -120,4 +121,60 @@ fn gpu_matches_the_reference_within_measured_bounds() {
         std::fs::read_to_string(foreign.join("notes.txt")).unwrap(),
         "mine"
     );
+}
+
+/// Issue 7: every technique's final image against the brute-force
+/// reference (diffusion.csv, src/diffusion_report.rs). Measured with
+/// --quick (256² reference texels, 256x256 frames) on llvmpipe:
+///   side-lit close-up: none 1.49 RMSE / 35 max, preintegrated 1.48 / 35,
+///   sss 11/17/25 1.16 / 1.13 / 1.12 RMSE (max 23-31), paper 69 / 112;
+///   three-quarter: none 2.41 / 49, preintegrated 2.40 / 48, sss 2.02-2.00.
+/// What must hold: screen-space scattering is closer to the reference
+/// than no diffusion at all in every pose (the blur is what the reference
+/// does); the pre-integrated lookup is not farther than no diffusion (it
+/// only wraps light at curvature, which this head has little of); and the
+/// paper's model, with no N.L, is far from all of them.
+fn diffusion_against_the_brute_force_reference(out: &Path) {
+    let text = std::fs::read_to_string(out.join("diffusion.csv")).expect("diffusion.csv");
+    let mut rows: HashMap<(String, String), (f64, u32)> = HashMap::new();
+    for l in text.lines().skip(1) {
+        let f: Vec<&str> = l.split(',').collect();
+        rows.insert(
+            (f[0].to_string(), f[1].to_string()),
+            (f[2].parse().unwrap(), f[3].parse().unwrap()),
+        );
+    }
+    let poses: std::collections::BTreeSet<String> = rows.keys().map(|k| k.0.clone()).collect();
+    assert!(poses.len() >= 2, "{text}");
+    for pose in &poses {
+        let get = |t: &str| {
+            *rows
+                .get(&(pose.clone(), t.to_string()))
+                .unwrap_or_else(|| panic!("{pose} {t} missing: {text}"))
+        };
+        let (none, _) = get("none (local)");
+        let (pre, _) = get("preintegrated");
+        let (paper, _) = get("paper");
+        for n in [11, 17, 25] {
+            let (sss, _) = get(&format!("sss {n}"));
+            // Measured 0.36-0.41 LSB closer; 0.2 leaves room for noise.
+            assert!(sss < none - 0.2, "{pose}: sss {n} {sss} vs none {none}");
+        }
+        // Measured 0.01 closer in both poses.
+        assert!(
+            pre <= none + 0.05,
+            "{pose}: preintegrated {pre} vs none {none}"
+        );
+        // Measured 29 and 69 LSB.
+        assert!(paper > 10.0 * none, "{pose}: paper {paper} vs none {none}");
+        // A local shading difference is never a few LSB over the whole
+        // head: the techniques stay within 3 LSB RMSE (measured max 2.41).
+        assert!(none < 3.0 && pre < 3.0, "{pose}: {none} {pre}");
+    }
+    for f in [
+        "diffusion_side_lit_closeup_reference.png",
+        "heat_diffusion_side_lit_closeup_sss_17.png",
+    ] {
+        assert!(out.join(f).is_file(), "{f} missing");
+    }
 }

@@ -7,8 +7,6 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-
 use common::*;
 
 /// Golden size: small enough to keep in the repository, large enough to
@@ -17,21 +15,6 @@ const GOLDEN_SIZE: &str = "320x180";
 /// A fixed view: three-quarter left, light high on the camera's side.
 const CAMERA: &str = "0.45,0.1,560";
 const LIGHT: &str = "0.8,0.5,450";
-
-/// Agreement with a golden image. On the machine that made it (llvmpipe)
-/// the difference is 0; other renderers (SwiftShader, GPUs) round texture
-/// filtering and pow differently, by a few LSB on most pixels and more
-/// along silhouettes, where a pixel flips between head and background.
-/// Mean over all channels of all pixels, in 8-bit steps:
-const MAX_MEAN_ABS_LSB: f64 = 1.5;
-/// Share of pixels whose largest channel difference exceeds OUTLIER_LSB.
-const OUTLIER_LSB: u8 = 24;
-const MAX_OUTLIER_SHARE: f64 = 0.01;
-
-fn background_rgb() -> [u8; 3] {
-    let (r, g, b, _) = skin_sample::gpu::stage::BACKGROUND;
-    [r, g, b].map(|c| (c * 255.0).round() as u8)
-}
 
 fn is_background(p: [u8; 3]) -> bool {
     let bg = background_rgb();
@@ -84,51 +67,6 @@ fn render(name: &str, extra: &[&str]) -> Shot {
     check_against_golden(name, &out);
     let (_, _, pixels) = read_rgb(&out);
     Shot { pixels }
-}
-
-fn golden_path(name: &str) -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"))
-}
-
-fn check_against_golden(name: &str, shot: &Path) {
-    let golden = golden_path(name);
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
-        std::fs::copy(shot, &golden).expect("write golden");
-        eprintln!("note: wrote {}", golden.display());
-        return;
-    }
-    assert!(
-        golden.exists(),
-        "{}: no golden image (see this file's header)",
-        golden.display()
-    );
-    let (w0, h0, a) = read_rgb(&golden);
-    let (w1, h1, b) = read_rgb(shot);
-    assert_eq!((w0, h0), (w1, h1), "{name}: size differs from the golden");
-    let mut sum = 0u64;
-    let mut outliers = 0usize;
-    for (p, q) in a.iter().zip(&b) {
-        let d = (0..3).map(|i| p[i].abs_diff(q[i])).collect::<Vec<_>>();
-        sum += d.iter().map(|&x| x as u64).sum::<u64>();
-        if d.iter().any(|&x| x > OUTLIER_LSB) {
-            outliers += 1;
-        }
-    }
-    let mean = sum as f64 / (a.len() * 3) as f64;
-    let share = outliers as f64 / a.len() as f64;
-    eprintln!(
-        "{name}: mean |diff| {mean:.3} LSB, {:.3}% pixels over {OUTLIER_LSB} LSB",
-        share * 100.0
-    );
-    assert!(
-        mean <= MAX_MEAN_ABS_LSB && share <= MAX_OUTLIER_SHARE,
-        "{name}: differs from {}: mean {mean:.3} LSB (max {MAX_MEAN_ABS_LSB}), \
-         {:.3}% outliers (max {:.1}%); the new image is {}",
-        golden.display(),
-        share * 100.0,
-        MAX_OUTLIER_SHARE * 100.0,
-        shot.display()
-    );
 }
 
 fn check_head(name: &str, shot: &Shot, coverage: (f64, f64)) {

@@ -61,6 +61,7 @@ fn non_finite_mesh_data_never_reaches_the_vertex_buffer() {
         subdermal: skin_sample::images::flat_normal_map(),
         normal: skin_sample::images::flat_normal_map(),
         noise: skin_sample::images::flat_normal_map(),
+        thickness: None,
         notes,
     };
     for v in skin_sample::gpu::skin::vertices(&head) {

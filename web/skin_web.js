@@ -90,6 +90,21 @@
         // made here first with those attributes; gl.js's getContext then
         // returns this same context. WebGL1 draws the head's 32-bit indices
         // only with OES_element_index_uint, which gl.js does not enable.
+        // miniquad 0.4.11 allocates depth render textures with the unsized
+        // internal format DEPTH_COMPONENT, which WebGL1's depth-texture
+        // extension takes and WebGL2 rejects (INVALID_VALUE): WebGL2 needs
+        // the sized DEPTH_COMPONENT16 for the same UNSIGNED_SHORT texels.
+        // The float targets of src/gpu/post.rs each have one.
+        const GL_DEPTH_COMPONENT = 0x1902;
+        const GL_DEPTH_COMPONENT16 = 0x81a5;
+        const tex_image_2d = env.glTexImage2D;
+        env.glTexImage2D = (target, level, internal, w, h, border, format, type, pixels) => {
+            if (stats.webgl === 2 && internal === GL_DEPTH_COMPONENT) {
+                internal = GL_DEPTH_COMPONENT16;
+            }
+            tex_image_2d(target, level, internal, w, h, border, format, type, pixels);
+        };
+
         const init_webgl = env.init_webgl;
         env.init_webgl = (version) => {
             const canvas = document.querySelector("#glcanvas");
@@ -97,6 +112,13 @@
             canvas.getContext(version === 1 ? "webgl" : "webgl2", attributes);
             init_webgl(version);
             stats.webgl = version;
+            // WebGL2 renders into RGBA16F only with EXT_color_buffer_float
+            // (the HDR target and screen-space scattering); where it is
+            // missing the Rust side finds the framebuffer incomplete and
+            // falls back (src/technique.rs effective()).
+            if (version === 2) {
+                stats.float_targets = gl.getExtension("EXT_color_buffer_float") !== null;
+            }
             if (version === 1 && !gl.getExtension("OES_element_index_uint")) {
                 report("WebGL1 without OES_element_index_uint: the head's 32-bit indices cannot be drawn");
             }

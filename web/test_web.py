@@ -541,6 +541,26 @@ def main():
             check(r["summary"]["glsl"] == glsl, f"{name}: GLSL {r['summary']['glsl']}, not {glsl}")
             results.append(r)
 
+        # The techniques beyond the paper: screen-space scattering with HDR
+        # on WebGL2 (float targets through EXT_color_buffer_float), and its
+        # stated fallback on WebGL1, the pre-integrated lookup without HDR.
+        # Each against the desktop's golden of what should run.
+        for name, webgl, query, look, hdr in [
+            ("webgl2_sss_hdr", 2, "model=sss&hdr=1", "sss", True),
+            ("webgl1_sss_fallback", 1, "model=sss&hdr=1", "preintegrated", False),
+            ("webgl1_preintegrated", 1, "model=preintegrated", "preintegrated", False),
+        ]:
+            golden_name = {"sss": "default_sss_hdr", "preintegrated": "default_preintegrated"}[look]
+            with open(os.path.join(ROOT, f"tests/golden/{golden_name}.png"), "rb") as f:
+                g = read_png(f.read())
+            base_view = view.replace("&model=paper", "")
+            q = f"{base_view}&{query}&no-hud=1&webgl={webgl}"
+            r, _ = scripted(browser, base, out, name, q, GOLDEN_SIZE, g)
+            s = r["summary"]
+            check(s["look"] == look, f"{name}: runs {s['look']}, expected {look}")
+            check(s["float_targets"] == (webgl == 2), f"{name}: float targets {s['float_targets']}")
+            results.append(r)
+
         # The page as a user sees it: 1280x720, the HUD on, the browser's
         # choice of WebGL version.
         r, pixels = scripted(browser, base, out, "page_1280x720", view, (1280, 720), None)

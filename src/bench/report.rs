@@ -51,6 +51,9 @@ pub struct RunInfo {
     pub head: String,
     pub triangles: i32,
     pub lod_triangles: Option<i32>,
+    /// Our own CPU work per frame without GL, p50 and p95 in ms
+    /// (src/bench/cpu.rs).
+    pub own_work_ms: Option<(f64, f64)>,
 }
 
 /// Pairs each variant's samples with the floor's to make the rows.
@@ -182,7 +185,8 @@ fn jstr(s: &str) -> String {
 pub fn json(info: &RunInfo, rows: &[Row]) -> String {
     let mut s = format!(
         "{{\"renderer\":{},\"gl_version\":{},\"size\":[{},{}],\"frames_per_variant\":{},\
-         \"error_poses\":{},\"head\":{},\"triangles\":{},\"lod_triangles\":{},\"variants\":[\n",
+         \"error_poses\":{},\"head\":{},\"triangles\":{},\"lod_triangles\":{},\
+         \"cpu_own_work_ms\":{},\"variants\":[\n",
         jstr(&info.renderer),
         jstr(&info.gl_version),
         info.width,
@@ -192,6 +196,9 @@ pub fn json(info: &RunInfo, rows: &[Row]) -> String {
         jstr(&info.head),
         info.triangles,
         info.lod_triangles.map_or("null".into(), |t| t.to_string()),
+        info.own_work_ms.map_or("null".into(), |(p50, p95)| format!(
+            "{{\"p50\":{p50:.5},\"p95\":{p95:.5}}}"
+        )),
     );
     for (i, r) in rows.iter().enumerate() {
         s.push_str(&format!(

@@ -66,6 +66,8 @@ pub struct Request {
     pub probes: Vec<ProbeJob>,
     pub head: Option<HeadJob>,
     pub glsl: Option<Dialect>,
+    /// Issue 7's diffusion check (src/gpu/diffusion.rs), in the same window.
+    pub diffusion: Option<crate::gpu::diffusion::Request>,
 }
 
 /// What skin.frag received at each pixel, bottom row first, and the images
@@ -127,6 +129,7 @@ pub struct Outcome {
     /// One per probe job, in order: RGBA floats, one per input.
     pub probes: Vec<Vec<[f32; 4]>>,
     pub head: Option<HeadCapture>,
+    pub diffusion: Option<Result<crate::gpu::diffusion::Outcome, String>>,
 }
 
 type Slot = Arc<Mutex<Option<Result<Outcome, String>>>>;
@@ -192,6 +195,10 @@ impl AccuracyRun {
             Some(job) => Some(self.head_frame(info.dialect, float_dialect, job)?),
             None => None,
         };
+        let diffusion = req
+            .diffusion
+            .as_ref()
+            .map(|d| crate::gpu::diffusion::work(&mut *self.ctx, d));
         Ok(Outcome {
             renderer: info.renderer,
             gl_version: info.version,
@@ -199,6 +206,7 @@ impl AccuracyRun {
             float_dialect,
             probes,
             head,
+            diffusion,
         })
     }
 
@@ -553,6 +561,13 @@ const GL_PACK_ALIGNMENT: u32 = 0x0D05;
 /// nearest and clamped, so texel centres read back exactly. The previous
 /// 2D binding is restored, so miniquad's texture cache stays true.
 fn float_texture(w: i32, h: i32, data: &[[f32; 4]]) -> u32 {
+    float_texture_filtered(w, h, data, gl::GL_NEAREST)
+}
+
+/// An RGBA32F texture of `data` (w*h texels, rows from v = 0), clamped,
+/// with `filter` (GL_NEAREST or GL_LINEAR): raw GL, since miniquad 0.4.11
+/// cannot upload float data. The caller deletes it (glDeleteTextures).
+pub fn float_texture_filtered(w: i32, h: i32, data: &[[f32; 4]], filter: u32) -> u32 {
     assert_eq!(data.len(), (w * h) as usize);
     let mut id = 0;
     // SAFETY: a new texture name, uploaded from a slice of exactly w*h RGBA
@@ -575,8 +590,8 @@ fn float_texture(w: i32, h: i32, data: &[[f32; 4]]) -> u32 {
             data.as_ptr() as *const _,
         );
         for (pname, v) in [
-            (gl::GL_TEXTURE_MIN_FILTER, gl::GL_NEAREST),
-            (gl::GL_TEXTURE_MAG_FILTER, gl::GL_NEAREST),
+            (gl::GL_TEXTURE_MIN_FILTER, filter),
+            (gl::GL_TEXTURE_MAG_FILTER, filter),
             (gl::GL_TEXTURE_WRAP_S, gl::GL_CLAMP_TO_EDGE),
             (gl::GL_TEXTURE_WRAP_T, gl::GL_CLAMP_TO_EDGE),
         ] {

@@ -264,7 +264,9 @@ fn compare(a: &[u8], b: &[u8], bg: [u8; 3]) -> (f64, u64, u8) {
     (sq, n, max)
 }
 
-fn uniforms(view_proj: Mat4, light: Vec3, eye: Vec3, terms: Terms) -> skin::Uniforms {
+/// The skin uniforms of one pose, as the Stage builds them; also timed
+/// without GL by src/bench/cpu.rs.
+pub fn uniforms(view_proj: Mat4, light: Vec3, eye: Vec3, terms: Terms) -> skin::Uniforms {
     let m = PAPER_MATERIAL;
     skin::Uniforms {
         u_model: Mat4::IDENTITY,

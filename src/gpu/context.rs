@@ -12,6 +12,19 @@ pub struct GlInfo {
     pub renderer: String,
     pub version: String,
     pub max_texture_size: u32,
+    /// GL 3.0+, GLES 3 or WebGL2: RGBA16F textures exist (whether they can
+    /// be rendered into is checked once, src/gpu/post.rs). Not WebGL1.
+    pub gl3: bool,
+}
+
+/// The major version of a desktop GL_VERSION string ("4.5 (Compatibility
+/// Profile) Mesa 22.3.6"), 0 when it does not start with one.
+pub fn desktop_major(version: &str) -> u32 {
+    version
+        .split(|c: char| !c.is_ascii_digit())
+        .next()
+        .and_then(|m| m.parse().ok())
+        .unwrap_or(0)
 }
 
 fn gl_string(name: u32) -> String {
@@ -73,10 +86,29 @@ pub fn query(ctx: &dyn RenderingBackend, forced: Option<Dialect>) -> GlInfo {
         gl::glGetIntegerv(gl::GL_MAX_TEXTURE_SIZE, &mut max_tex);
     }
     let core = mask & GL_CONTEXT_CORE_PROFILE_BIT != 0;
+    let gl3 = if is_gles || cfg!(target_arch = "wasm32") {
+        info.glsl_support.v300es
+    } else {
+        desktop_major(&version) >= 3
+    };
     GlInfo {
+        gl3,
         dialect: forced.unwrap_or_else(|| choose_dialect(&info, is_gles, core)),
         renderer,
         version,
         max_texture_size: max_tex.max(64) as u32,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn desktop_major_reads_the_leading_number() {
+        assert_eq!(desktop_major("4.5 (Compatibility Profile) Mesa 22.3.6"), 4);
+        assert_eq!(desktop_major("2.1 Mesa"), 2);
+        assert_eq!(desktop_major("OpenGL ES 3.0"), 0);
+        assert_eq!(desktop_major(""), 0);
     }
 }

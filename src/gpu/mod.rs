@@ -5,9 +5,13 @@
 pub mod accuracy;
 pub mod bench;
 pub mod context;
+pub mod diffusion;
+pub mod frame;
 pub mod glcheck;
 pub mod hud;
 pub mod marker;
+pub mod physical;
+pub mod post;
 pub mod quad;
 pub mod skin;
 pub mod soak;

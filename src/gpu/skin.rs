@@ -23,6 +23,8 @@ pub struct SkinVertex {
     pub normal: [f32; 3],
     pub uv: [f32; 2],
     pub tangent: [f32; 4],
+    /// 1/mm, for the pre-integrated lookup (src/curvature.rs).
+    pub curvature: f32,
 }
 
 pub const IMAGES: [&str; 5] = [
@@ -80,15 +82,18 @@ pub fn constants() -> SkinConstants {
     }
 }
 
-/// Interleaves the mesh for the vertex buffer.
+/// Interleaves the mesh for the vertex buffer, with each vertex's
+/// curvature estimated from the mesh.
 pub fn vertices(head: &HeadAssets) -> Vec<SkinVertex> {
     let m = &head.mesh;
+    let curvature = crate::curvature::per_vertex(&m.positions, &m.normals, &m.indices);
     (0..m.positions.len())
         .map(|i| SkinVertex {
             pos: m.positions[i].to_array(),
             normal: m.normals[i].to_array(),
             uv: m.uvs[i].to_array(),
             tangent: m.tangents[i].to_array(),
+            curvature: curvature.get(i).copied().unwrap_or(0.0),
         })
         .collect()
 }
@@ -100,6 +105,8 @@ pub struct Key {
     pub model: Model,
     pub permutation: &'static str,
     pub cull_back: bool,
+    /// Linear colour for the HDR target (OUTPUT_LINEAR), not encoded.
+    pub linear: bool,
 }
 
 impl Key {
@@ -108,6 +115,14 @@ impl Key {
             model,
             permutation,
             cull_back: true,
+            linear: false,
+        }
+    }
+
+    pub const fn linear(self) -> Key {
+        Key {
+            linear: true,
+            ..self
         }
     }
 }
@@ -143,11 +158,12 @@ pub fn has_normal_map(head: &HeadAssets) -> bool {
     !(head.normal.width == 1 && head.normal.height == 1 && head.normal.rgba[..3] == [128, 128, 255])
 }
 
-pub const ATTRIBUTES: [(&str, VertexFormat); 4] = [
+pub const ATTRIBUTES: [(&str, VertexFormat); 5] = [
     ("in_pos", VertexFormat::Float3),
     ("in_normal", VertexFormat::Float3),
     ("in_uv", VertexFormat::Float2),
     ("in_tangent", VertexFormat::Float4),
+    ("in_curvature", VertexFormat::Float1),
 ];
 
 /// A pipeline over the skin vertex layout, depth-tested.
@@ -158,13 +174,26 @@ pub fn new_pipeline(
     cull_back: bool,
     label: &str,
 ) -> Result<Pipeline, String> {
+    new_pipeline_with(ctx, vs, fs, cull_back, meta(), label)
+}
+
+/// [`new_pipeline`] for another program over the same vertices (its own
+/// images and uniforms).
+pub fn new_pipeline_with(
+    ctx: &mut dyn RenderingBackend,
+    vs: &str,
+    fs: &str,
+    cull_back: bool,
+    meta: ShaderMeta,
+    label: &str,
+) -> Result<Pipeline, String> {
     let shader = ctx
         .new_shader(
             ShaderSource::Glsl {
                 vertex: vs,
                 fragment: fs,
             },
-            meta(),
+            meta,
         )
         .map_err(|e| format!("{label}: {e:?}"))?;
     let attrs: Vec<VertexAttribute> = ATTRIBUTES
@@ -208,7 +237,8 @@ impl Skin {
     ) -> Result<Skin, String> {
         let n = has_normal_map(head);
         let keys = Model::ALL.map(|m| default_key(m, n));
-        Skin::with_keys(ctx, dialect, head, &keys, true)
+        let linear = keys.map(Key::linear);
+        Skin::with_keys(ctx, dialect, head, &[keys, linear].concat(), true)
     }
 
     /// Builds a pipeline for each of `keys`, baking the textures the baked
@@ -239,21 +269,26 @@ impl Skin {
                 });
             }
             let scales = sets.iter().find(|(s, _, _)| *s == set).map(|s| s.2);
-            let (vs, fs) = match key.model {
-                Model::Corrected => glsl::skin_sources(dialect, key.model.define(), &k),
+            let defines = match key.model {
+                Model::Corrected => vec![],
                 Model::Paper => {
                     let (_, switches) = glsl::PAPER_PERMUTATIONS
                         .iter()
                         .find(|(name, _)| *name == key.permutation)
                         .ok_or_else(|| format!("no skin permutation '{}'", key.permutation))?;
-                    let defines = glsl::permutation_defines(switches, scales.unwrap_or([1.0, 1.0]));
-                    glsl::skin_permutation_sources(dialect, key.model.define(), &defines, &k)
+                    glsl::permutation_defines(switches, scales.unwrap_or([1.0, 1.0]))
                 }
             };
+            let (vs, fs) = if key.linear {
+                glsl::skin_linear_sources(dialect, key.model.define(), &defines, &k)
+            } else {
+                glsl::skin_permutation_sources(dialect, key.model.define(), &defines, &k)
+            };
             let label = format!(
-                "skin shader ({} {}, GLSL {})",
+                "skin shader ({} {}{}, GLSL {})",
                 key.model.name(),
                 key.permutation,
+                if key.linear { " linear" } else { "" },
                 dialect.name()
             );
             pipelines.push((*key, new_pipeline(ctx, &vs, &fs, key.cull_back, &label)?));
@@ -301,6 +336,20 @@ impl Skin {
             lod_index_count: lod_indices.map(|i| i.len() as i32),
             defaults: Model::ALL.map(|m| default_key(m, n)),
         })
+    }
+
+    /// The exact textures' bindings and index count of the full (`lod`
+    /// false) or decimated mesh, for other programs on the same vertices.
+    pub fn geometry(&self, lod: bool) -> Option<(&Bindings, i32)> {
+        let count = if lod {
+            self.lod_index_count?
+        } else {
+            self.index_count
+        };
+        self.bindings
+            .iter()
+            .find(|(s, l, _)| *s == TexSet::Exact && *l == lod)
+            .map(|b| (&b.2, count))
     }
 
     /// The head's own five textures and the full mesh, for other programs
@@ -352,9 +401,19 @@ impl Skin {
         ctx.draw(0, count, 1);
     }
 
-    /// Draws with the model's default permutation, decimated when `lod`.
-    pub fn draw_lod(&self, ctx: &mut dyn RenderingBackend, model: Model, lod: bool, u: &Uniforms) {
-        self.draw_key(ctx, self.defaults[model as usize], lod, u);
+    /// Draws with the model's default permutation, decimated when `lod`;
+    /// `linear` for the HDR target.
+    pub fn draw_lod(
+        &self,
+        ctx: &mut dyn RenderingBackend,
+        model: Model,
+        lod: bool,
+        linear: bool,
+        u: &Uniforms,
+    ) {
+        let key = self.defaults[model as usize];
+        let key = if linear { key.linear() } else { key };
+        self.draw_key(ctx, key, lod, u);
     }
 }
 
@@ -381,6 +440,6 @@ mod tests {
             .map(|u| u.uniform_type.size() * u.array_count)
             .sum();
         assert_eq!(std::mem::size_of::<Uniforms>(), declared);
-        assert_eq!(std::mem::size_of::<SkinVertex>(), 12 * 4);
+        assert_eq!(std::mem::size_of::<SkinVertex>(), 13 * 4);
     }
 }

@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use miniquad::{
     window, EventHandler, KeyCode, KeyMods, MouseButton, PassAction, RenderPass, RenderingBackend,
     TextureFormat, TextureId, TextureParams, TouchPhase,
@@ -15,14 +15,14 @@ use crate::cli::Options;
 use crate::clock::Clock;
 use crate::controls::{Controls, SceneState};
 use crate::gpu::context::{self, GlInfo};
+use crate::gpu::frame::{Frame, HeadRenderer};
 use crate::gpu::glcheck::GlCheck;
-use crate::gpu::{hud::Hud, marker::Marker, skin, skin::Skin, textures, timer, timer::GpuTimer};
+use crate::gpu::{hud::Hud, marker::Marker, textures, timer, timer::GpuTimer};
 use crate::hud::HudInfo;
 use crate::light::Light;
 use crate::path;
-use crate::shading::{self, PAPER_MATERIAL};
 use crate::stats::{self, FrameStats, FrameTimes};
-use crate::visibility::{self, Sphere};
+use crate::technique;
 
 /// Behind the head: a dark neutral grey, so silhouettes and the dark side
 /// both read.
@@ -52,7 +52,9 @@ struct Capture {
 pub struct Stage {
     ctx: Box<dyn RenderingBackend>,
     gl: GlInfo,
-    skin: Skin,
+    /// The head in every look: the paper's models and the techniques
+    /// beyond it, with their float targets and full-screen passes.
+    heads: HeadRenderer,
     marker: Marker,
     hud: Hud,
     timer: Option<GpuTimer>,
@@ -76,9 +78,6 @@ pub struct Stage {
     last_drawn: Option<(SceneState, (f32, f32))>,
     redraws_left: u32,
     idle: bool,
-    /// The head's bounding sphere: its draw is skipped outside the view and
-    /// decimated when small on screen (src/visibility.rs).
-    head_sphere: Sphere,
     /// Heap allocations so far, where the binary counts them (src/main.rs),
     /// at the start of steady state and over it.
     alloc_counter: Option<fn() -> u64>,
@@ -142,13 +141,14 @@ impl Stage {
         for note in textures::fit_head(&mut head, gl.max_texture_size) {
             eprintln!("note: {note}");
         }
-        let skin = Skin::new(&mut *ctx, gl.dialect, &head)?;
-        let head_sphere = visibility::bounding_sphere(&head.mesh.positions);
+        let heads = HeadRenderer::new(&mut *ctx, &gl, &head, &[])?;
         let marker = Marker::new(&mut *ctx, gl.dialect)?;
         let hud = Hud::new(&mut *ctx, gl.dialect)?;
         let timer = timer::supported(&gl.version).then(GpuTimer::create);
 
         let mut scene = SceneState::new(opts.model, opts.terms, opts.hud);
+        scene.diffusion = opts.diffusion;
+        scene.technique = opts.technique;
         if let Some([yaw, pitch, distance]) = opts.camera {
             scene.camera = OrbitCamera {
                 target: Vec3::ZERO,
@@ -184,7 +184,7 @@ impl Stage {
         Ok(Stage {
             ctx,
             gl,
-            skin,
+            heads,
             marker,
             hud,
             timer,
@@ -204,7 +204,6 @@ impl Stage {
             last_drawn: None,
             redraws_left: IDLE_REDRAWS,
             idle: false,
-            head_sphere,
             alloc_counter: None,
             allocs_at_steady: None,
             allocs_in_steady: None,
@@ -214,42 +213,22 @@ impl Stage {
         })
     }
 
-    /// The scene pass: the head, then the light marker. Into `pass` (None:
-    /// the window) at `width` x `height`.
+    /// The scene: the head and the light marker (src/gpu/frame.rs), into
+    /// `pass` (None: the window) at `width` x `height`.
     fn draw_scene(&mut self, pass: Option<RenderPass>, width: f32, height: f32) {
         let s = &self.scene;
-        let view_proj = s.camera.view_proj(width, height);
-        let light = s.light.position();
-        let m = PAPER_MATERIAL;
-        let u = skin::Uniforms {
-            u_model: Mat4::IDENTITY,
-            u_view_proj: view_proj,
-            u_light_pos: light,
-            u_eye_pos: s.camera.eye(),
-            u_ambient: m.ambient,
-            u_diffuse: m.diffuse,
-            u_specular: m.specular,
-            u_light_color: shading::LIGHT_COLOR,
-            u_specular_power: m.specular_power,
-            u_terms: s.terms.as_vec4(),
+        let frame = Frame {
+            view_proj: s.camera.view_proj(width, height),
+            eye: s.camera.eye(),
+            light: s.light.position(),
+            look: s.look(),
+            technique: s.technique,
+            terms: s.terms,
+            head_pass: None,
         };
         let ctx = &mut *self.ctx;
-        let (r, g, b, a) = BACKGROUND;
-        ctx.begin_pass(pass, PassAction::clear_color(r, g, b, a));
-        // Outside the view the head costs nothing; small on screen it is
-        // drawn with the decimated mesh.
-        if visibility::sphere_visible(&view_proj, &self.head_sphere) {
-            let lod = visibility::use_lod(&view_proj, &self.head_sphere, height);
-            self.skin.draw_lod(ctx, s.model, lod, &u);
-        }
-        self.marker.draw(
-            ctx,
-            view_proj,
-            light,
-            width / height.max(1.0),
-            [1.0, 0.95, 0.8, 1.0],
-        );
-        ctx.end_render_pass();
+        self.heads
+            .draw(ctx, &frame, pass, width, height, Some(&self.marker));
         self.check_gl("scene");
     }
 
@@ -335,11 +314,17 @@ impl Stage {
                 std::process::exit(1);
             }
         }
+        // What ran, after the context's fallbacks, beside what was asked.
+        let (look, ran) =
+            technique::effective(self.scene.look(), self.scene.technique, self.heads.caps);
         let extra = [
             ("renderer", json_string(&self.gl.renderer)),
             ("gl_version", json_string(&self.gl.version)),
             ("glsl", json_string(self.gl.dialect.name())),
-            ("model", json_string(self.scene.model.name())),
+            ("model", json_string(self.scene.look().name())),
+            ("look", json_string(look.name())),
+            ("hdr", ran.hdr.to_string()),
+            ("float_targets", self.heads.caps.float_targets.to_string()),
             (
                 "size",
                 format!("[{},{}]", self.window_size.0, self.window_size.1),
@@ -439,10 +424,14 @@ impl EventHandler for Stage {
         let (w, h) = self.window_size;
         self.draw_scene(None, w, h);
         if self.scene.hud {
+            let (look, technique) =
+                technique::effective(self.scene.look(), self.scene.technique, self.heads.caps);
             let info = HudInfo {
                 renderer: &self.renderer_label,
                 glsl: self.gl.dialect.name(),
                 gpu_timer: self.timer.is_some(),
+                look,
+                technique,
             };
             self.hud.layout.build(&self.scene, &self.stats, &info);
             self.ctx.begin_default_pass(PassAction::Nothing);

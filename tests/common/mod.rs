@@ -84,3 +84,66 @@ pub fn read_rgb(path: &Path) -> (u32, u32, Vec<[u8; 3]>) {
     let (w, h) = img.dimensions();
     (w, h, img.pixels().map(|p| p.0).collect())
 }
+
+/// The window's clear colour (src/gpu/stage.rs BACKGROUND) in 8-bit steps.
+pub fn background_rgb() -> [u8; 3] {
+    let (r, g, b, _) = skin_sample::gpu::stage::BACKGROUND;
+    [r, g, b].map(|c| (c * 255.0).round() as u8)
+}
+
+/// Agreement with a golden image. On the machine that made it (llvmpipe)
+/// the difference is 0; other renderers (SwiftShader, GPUs) round texture
+/// filtering and pow differently, by a few LSB on most pixels and more
+/// along silhouettes, where a pixel flips between head and background.
+/// Mean over all channels of all pixels, in 8-bit steps:
+pub const MAX_MEAN_ABS_LSB: f64 = 1.5;
+/// Share of pixels whose largest channel difference exceeds OUTLIER_LSB.
+pub const OUTLIER_LSB: u8 = 24;
+pub const MAX_OUTLIER_SHARE: f64 = 0.01;
+
+pub fn golden_path(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("tests/golden/{name}.png"))
+}
+
+/// Checks `shot` against tests/golden/`name`.png, or with UPDATE_GOLDEN
+/// set, makes it the golden (look at it before keeping it).
+pub fn check_against_golden(name: &str, shot: &Path) {
+    let golden = golden_path(name);
+    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+        std::fs::copy(shot, &golden).expect("write golden");
+        eprintln!("note: wrote {}", golden.display());
+        return;
+    }
+    assert!(
+        golden.exists(),
+        "{}: no golden image (see the test file's header)",
+        golden.display()
+    );
+    let (w0, h0, a) = read_rgb(&golden);
+    let (w1, h1, b) = read_rgb(shot);
+    assert_eq!((w0, h0), (w1, h1), "{name}: size differs from the golden");
+    let mut sum = 0u64;
+    let mut outliers = 0usize;
+    for (p, q) in a.iter().zip(&b) {
+        let d = (0..3).map(|i| p[i].abs_diff(q[i])).collect::<Vec<_>>();
+        sum += d.iter().map(|&x| x as u64).sum::<u64>();
+        if d.iter().any(|&x| x > OUTLIER_LSB) {
+            outliers += 1;
+        }
+    }
+    let mean = sum as f64 / (a.len() * 3) as f64;
+    let share = outliers as f64 / a.len() as f64;
+    eprintln!(
+        "{name}: mean |diff| {mean:.3} LSB, {:.3}% pixels over {OUTLIER_LSB} LSB",
+        share * 100.0
+    );
+    assert!(
+        mean <= MAX_MEAN_ABS_LSB && share <= MAX_OUTLIER_SHARE,
+        "{name}: differs from {}: mean {mean:.3} LSB (max {MAX_MEAN_ABS_LSB}), \
+         {:.3}% outliers (max {:.1}%); the new image is {}",
+        golden.display(),
+        share * 100.0,
+        MAX_OUTLIER_SHARE * 100.0,
+        shot.display()
+    );
+}

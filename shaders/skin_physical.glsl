@@ -1,0 +1,126 @@
+// The skin terms of the techniques beyond the paper (issue 7; docs/MODEL.md,
+// "Beyond the paper"): the paper's three layers as one albedo, lit by a
+// point light whose irradiance diffuses under the skin before it leaves.
+//
+//   albedo      A = 0.5 Cd + 0.4 Cs1 + 0.1 Cs2, exact sRGB decode, linear
+//   irradiance  E = light * N.L * (1 - F(N.L)): what enters the skin
+//   diffuse     A * (1 - F_AVG) * D[E]: D is how the light diffuses, chosen by
+//               the including pass (identity, Penner's lookup, a screen-space
+//               blur, or the CPU reference's surface convolution). The
+//               albedo multiplies after diffusion ("post-scatter"), so the
+//               painted detail stays sharp.
+//   specular    normalised Blinn-Phong (the corrected model) or Kelemen and
+//               Szirmay-Kalos with Beckmann's distribution
+//   translucency  light through thin parts, after Jimenez et al. 2010
+//
+// All in linear units with the light colour as irradiance over pi (the
+// corrected model's convention); lengths in millimetres.
+//
+// Parameters (uniforms):
+//   u_light_color   linear light colour times its intensity, >= 0 (HDR: may
+//                   exceed 1)
+//   u_ambient       ambient light, linear, [0, 1]
+//   u_specular_power  the paper's Phong exponent; Blinn-Phong uses 4x it
+//   u_terms         1 keeps, 0 removes: (ambient, diffuse, specular, noise)
+//   u_options       x: translucency on (1) or off (0); y: Kelemen (1) or
+//                   Blinn-Phong (0) specular; z, w: unused
+
+uniform vec4 u_ambient;
+uniform vec4 u_light_color;
+uniform float u_specular_power;
+uniform vec4 u_terms;
+uniform vec4 u_options;
+
+const float W_DERMAL = 0.5;
+const float W_EPIDERMAL = 0.4;
+const float W_SUBDERMAL = 0.1;
+
+// d'Eon and Luebke's skin specular (GPU Gems 3, ch. 14, section 14.3):
+// roughness m = 0.3 and intensity rho_s = 0.18, their values for a whole
+// face.
+const float KELEMEN_ROUGHNESS = 0.3;
+const float KELEMEN_RHO_S = 0.18;
+// Jimenez et al. 2010: the transmitted light wraps 0.3 past the terminator
+// (E = max(0.3 + dot(-N, L), 0)), so back light reaches rims it grazes.
+const float TRANSLUCENCY_WRAP = 0.3;
+
+vec3 skin_albedo(vec3 Cd, vec3 Cs1, vec3 Cs2) {
+    return W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
+}
+
+// The irradiance that enters the skin: Lambert through Schlick's
+// transmission (1 - F(N.L)), as the corrected model.
+vec3 skin_irradiance(float NoL) {
+    float mu = max(NoL, 0.0);
+    return u_light_color.rgb * (mu * (1.0 - F_Schlick(mu)));
+}
+
+// Blinn 1977, normalised by (n + 8) / 8pi (Akenine-Moller et al.,
+// Real-Time Rendering), Schlick's F at V.H: the corrected model's lobe.
+float specular_blinn(vec3 N, vec3 L, vec3 V, float NoL) {
+    vec3 H = half_vector(L, V);
+    float NoH = max(dot(N, H), 0.0);
+    float VoH = max(dot(V, H), 0.0);
+    float n = 4.0 * u_specular_power;
+    float D = (n + 8.0) / 8.0 * pow_safe(NoH, n);
+    return F_Schlick(VoH) * D * NoL;
+}
+
+// Beckmann 1963's distribution, as d'Eon and Luebke's PHBeckmann: evaluated
+// here rather than looked up (their 2007 texture saved an exp and a divide;
+// on this sample's renderers a fetch costs more than both). 0 where N.H <= 0.
+float D_Beckmann(float NoH, float m) {
+    if (NoH <= 0.0) {
+        return 0.0;
+    }
+    float c2 = NoH * NoH;
+    float tan2 = (1.0 - c2) / c2;
+    return exp(-tan2 / (m * m)) / (m * m * c2 * c2);
+}
+
+// Kelemen and Szirmay-Kalos 2001, "A Microfacet Based Coupled Specular-Matte
+// BRDF Model with Importance Sampling", in d'Eon and Luebke's form (GPU Gems
+// 3, listing 14-7): rho_s * D * F / dot(h, h) * N.L with h = L + V
+// unnormalised, F = Schlick at H.V.
+float specular_kelemen(vec3 N, vec3 L, vec3 V, float NoL) {
+    if (NoL <= 0.0) {
+        return 0.0;
+    }
+    vec3 h = L + V;
+    float hh = dot(h, h);
+    if (hh <= HALF_VECTOR_MIN_LENGTH_SQUARED) {
+        return 0.0;
+    }
+    vec3 H = h * inversesqrt(hh);
+    float F = F_Schlick(dot(H, V));
+    return KELEMEN_RHO_S * D_Beckmann(dot(N, H), KELEMEN_ROUGHNESS) * F / hh * NoL;
+}
+
+// The specular term with the noise of the paper's shader, divided by its
+// mean so it varies the lobe without changing its energy.
+vec3 skin_specular(vec3 N, vec3 L, vec3 V, float Cnoise) {
+    float NoL = max(dot(N, L), 0.0);
+    float lobe = u_options.y > 0.5 ? specular_kelemen(N, L, V, NoL)
+                                   : specular_blinn(N, L, V, NoL);
+    return u_light_color.rgb * (lobe * Cnoise / NOISE_MEAN);
+}
+
+// d'Eon and Luebke's six-Gaussian profile as transmittance through d mm,
+// T(d) = sum w_i exp(-d^2 / v_i): PROFILE_W0..5 (per-channel weights) and
+// PROFILE_V0..5 (variances, mm^2) are #defines written from src/profile.rs,
+// so the GPU and the CPU share one table. Red reaches farthest.
+vec3 transmittance(float d) {
+    float d2 = d * d;
+    return PROFILE_W0 * exp(-d2 / PROFILE_V0) + PROFILE_W1 * exp(-d2 / PROFILE_V1)
+         + PROFILE_W2 * exp(-d2 / PROFILE_V2) + PROFILE_W3 * exp(-d2 / PROFILE_V3)
+         + PROFILE_W4 * exp(-d2 / PROFILE_V4) + PROFILE_W5 * exp(-d2 / PROFILE_V5);
+}
+
+// Jimenez, Whelan, Sundstedt and Gutierrez 2010, "Real-Time Realistic Skin
+// Translucency" (IEEE CG&A): the light that crossed d mm of tissue from the
+// lit side, seen on the other. NgoL: the geometric (not normal-mapped)
+// normal against L, negative where the light is behind the surface.
+vec3 skin_translucency(float NgoL, float d_mm) {
+    float wrap = max(TRANSLUCENCY_WRAP - NgoL, 0.0);
+    return u_light_color.rgb * transmittance(d_mm) * wrap;
+}

@@ -1,0 +1,218 @@
+//! One frame of the head in any look: the pass order every runner shares
+//! (the Stage, the accuracy run, the benchmark), so what is measured is what
+//! the app draws.
+//!
+//!   paper, corrected without HDR   the head straight into the output
+//!   with HDR                       the head into the HDR target, tone mapped
+//!                                  into the output
+//!   preintegrated                  as either of the above, with Penner's
+//!                                  lookup (shaders/skin_physical.frag)
+//!   sss                            irradiance + depth into a float target,
+//!                                  the separable blur (x, then y), the head
+//!                                  shaded with it into the HDR target, tone
+//!                                  mapped (or clamped, HDR off) into the
+//!                                  output
+//!
+//! The light marker, when given, is drawn after the head in the same target.
+
+use glam::{Mat4, Vec3};
+use miniquad::{PassAction, RenderPass, RenderingBackend};
+
+use crate::assets::HeadAssets;
+use crate::gpu::context::GlInfo;
+use crate::gpu::marker::Marker;
+use crate::gpu::physical::{self, Pass, Physical};
+use crate::gpu::post::Post;
+use crate::gpu::skin::{self, Skin};
+use crate::gpu::stage::BACKGROUND;
+use crate::gpu::textures::{self, Sampling};
+use crate::images::Image;
+use crate::shading::{self, Terms, PAPER_MATERIAL};
+use crate::technique::{self, Capabilities, Diffusion, Look, Specular, Technique};
+use crate::visibility::{self, Sphere};
+
+/// The light marker's colour: warm white.
+const MARKER_COLOR: [f32; 4] = [1.0, 0.95, 0.8, 1.0];
+
+/// What one frame shows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Frame {
+    pub view_proj: Mat4,
+    pub eye: Vec3,
+    pub light: Vec3,
+    /// Asked for; the context's fallbacks apply (technique::effective).
+    pub look: Look,
+    pub technique: Technique,
+    pub terms: Terms,
+    /// Draws the head with this pass of the physical program instead of
+    /// the look's own (the accuracy run: `Local`, or `Texture` with a
+    /// reference irradiance map set by [`HeadRenderer::set_irradiance_map`]).
+    pub head_pass: Option<Pass>,
+}
+
+pub struct HeadRenderer {
+    pub skin: Skin,
+    pub physical: Physical,
+    pub post: Post,
+    pub caps: Capabilities,
+    /// The head's bounding sphere: its draw is skipped outside the view and
+    /// decimated when small on screen (src/visibility.rs).
+    sphere: Sphere,
+}
+
+impl HeadRenderer {
+    /// Builds the app's pipelines and `extra` physical ones (the accuracy
+    /// run's `Local` and `Texture`). WebGL1 and GL 2 have no RGBA16F: no
+    /// such texture is made there, and the looks that need one fall back.
+    pub fn new(
+        ctx: &mut dyn RenderingBackend,
+        gl: &GlInfo,
+        head: &HeadAssets,
+        extra: &[physical::Key],
+    ) -> Result<HeadRenderer, String> {
+        let skin = Skin::new(ctx, gl.dialect, head)?;
+        let post = Post::new(ctx, gl.dialect, gl.gl3)?;
+        let caps = Capabilities {
+            float_targets: post.float_targets,
+        };
+        let black = textures::upload(
+            ctx,
+            &Image::filled(1, 1, [0, 0, 0, 255]),
+            Sampling::BilinearClamp,
+        );
+        let keys = [&physical::APP_KEYS[..], extra].concat();
+        let physical = Physical::new(ctx, gl.dialect, head, &skin, &keys, black)?;
+        Ok(HeadRenderer {
+            skin,
+            physical,
+            post,
+            caps,
+            sphere: visibility::bounding_sphere(&head.mesh.positions),
+        })
+    }
+
+    /// Points the `Texture` pass at a diffused irradiance map in UV space.
+    pub fn set_irradiance_map(&mut self, texture: miniquad::TextureId) {
+        self.physical.set_irradiance(texture);
+    }
+
+    /// Draws `f` into `pass` (None: the window) at `width` x `height`.
+    pub fn draw(
+        &mut self,
+        ctx: &mut dyn RenderingBackend,
+        f: &Frame,
+        pass: Option<RenderPass>,
+        width: f32,
+        height: f32,
+        marker: Option<&Marker>,
+    ) {
+        let (look, t) = technique::effective(f.look, f.technique, self.caps);
+        let (model, diffusion) = look.split();
+        let m = PAPER_MATERIAL;
+        let i = t.light_intensity;
+        let c = shading::LIGHT_COLOR;
+        let light_color = [c[0] * i, c[1] * i, c[2] * i, c[3]];
+        let u = skin::Uniforms {
+            u_model: Mat4::IDENTITY,
+            u_view_proj: f.view_proj,
+            u_light_pos: f.light,
+            u_eye_pos: f.eye,
+            u_ambient: m.ambient,
+            u_diffuse: m.diffuse,
+            u_specular: m.specular,
+            u_light_color: light_color,
+            u_specular_power: m.specular_power,
+            u_terms: f.terms.as_vec4(),
+        };
+        let (w, h) = (width.max(1.0) as u32, height.max(1.0) as u32);
+        let pu = physical::Uniforms {
+            u_model: Mat4::IDENTITY,
+            u_view_proj: f.view_proj,
+            u_light_pos: f.light,
+            u_eye_pos: f.eye,
+            u_ambient: m.ambient,
+            u_light_color: light_color,
+            u_specular_power: m.specular_power,
+            u_terms: u.u_terms,
+            u_options: [
+                (t.translucency && self.physical.has_thickness) as u32 as f32,
+                (t.specular == Specular::Kelemen) as u32 as f32,
+                0.0,
+                0.0,
+            ],
+            u_viewport: [1.0 / w as f32, 1.0 / h as f32, 0.0, 0.0],
+        };
+        let sss = diffusion == Diffusion::ScreenSpace && f.head_pass.is_none();
+        let offscreen = t.hdr || sss;
+        let targets = if offscreen {
+            self.post
+                .targets(ctx, w, h)
+                .map(|t| (t.hdr_pass, t.irr_pass, t.irr))
+        } else {
+            None
+        };
+        // Outside the view the head costs nothing; small on screen it is
+        // drawn with the decimated mesh.
+        let visible = visibility::sphere_visible(&f.view_proj, &self.sphere);
+        let lod = visibility::use_lod(&f.view_proj, &self.sphere, height);
+
+        if let (true, Some((_, irr_pass, irr))) = (sss, targets) {
+            // Screen-space scattering: irradiance and depth, then the blur.
+            ctx.begin_pass(Some(irr_pass), PassAction::clear_color(0.0, 0.0, 0.0, 0.0));
+            if visible {
+                let key = physical::Key {
+                    pass: Pass::Irradiance,
+                    linear: true,
+                };
+                self.physical.draw(ctx, key, lod, &pu);
+            }
+            ctx.end_render_pass();
+            let v_per_mm = technique::viewport_fraction_per_mm(1.0, crate::camera::FOV_Y_RAD);
+            let aspect = width / height.max(1.0);
+            self.post.blur(ctx, t.sss_samples, v_per_mm, aspect);
+            self.physical.set_irradiance(irr);
+        }
+
+        // The head: straight into `pass`, or into the HDR target, whose
+        // alpha 0 marks the background for the tone mapper.
+        let (head_target, (r, g, b, a)) = match targets {
+            Some((hdr_pass, _, _)) => (Some(hdr_pass), (0.0, 0.0, 0.0, 0.0)),
+            None => (pass, BACKGROUND),
+        };
+        let linear = targets.is_some();
+        ctx.begin_pass(head_target, PassAction::clear_color(r, g, b, a));
+        if visible {
+            let physical_pass = f.head_pass.or(match diffusion {
+                Diffusion::None => None,
+                Diffusion::PreIntegrated => Some(Pass::PreIntegrated),
+                Diffusion::ScreenSpace => Some(Pass::Screen),
+            });
+            match physical_pass {
+                None => self.skin.draw_lod(ctx, model, lod, linear, &u),
+                Some(pass) => {
+                    let key = physical::Key { pass, linear };
+                    self.physical.draw(ctx, key, lod, &pu)
+                }
+            }
+        }
+        if let Some(marker) = marker {
+            marker.draw(
+                ctx,
+                f.view_proj,
+                f.light,
+                width / height.max(1.0),
+                MARKER_COLOR,
+            );
+        }
+        ctx.end_render_pass();
+        if targets.is_some() {
+            let exposure = if t.hdr { t.exposure_scale() } else { 1.0 };
+            // The clear colour as the 8-bit target stores it: 0.1 * 255 = 25.5
+            // sits on a rounding boundary, and GLSL 100's mediump output
+            // rounded it the other way.
+            let (r, g, b, a) = BACKGROUND;
+            let bg = [r, g, b, a].map(|c| (c * 255.0).round() / 255.0);
+            self.post.tonemap(ctx, pass, t.hdr, exposure, bg);
+        }
+    }
+}
