@@ -258,15 +258,47 @@ fn report(a: &Args, head_name: &str, sphere: Sphere, out: Output) -> Result<i32,
         info.height,
         renderer.to_uppercase()
     );
+    // Two charts, one per reference: the paper's variants against its
+    // exact path; the looks beyond the paper against the brute-force
+    // diffusion reference (src/gpu/bench.rs), with the floor and the
+    // exact paper path for scale of cost.
+    let beyond = |v: &variants::Variant| matches!(v.draw, variants::Draw::Frame { .. });
+    let on_path =
+        |v: &&variants::Variant| v.pose == variants::Pose::Path && v.draw != variants::Draw::Idle;
     let same_scene: Vec<&str> = a
         .cfg
         .variants
         .iter()
-        .filter(|v| v.pose == variants::Pose::Path && v.draw != variants::Draw::Idle)
+        .filter(on_path)
+        .filter(|v| !beyond(v))
         .map(|v| v.name)
         .collect();
     write_chart(&stem.with_extension("png"), &title, &rows, &same_scene)?;
-    eprintln!("bench: wrote {}.{{md,csv,json,png}}", stem.display());
+    let diffusion: Vec<&str> = a
+        .cfg
+        .variants
+        .iter()
+        .filter(on_path)
+        .filter(|v| beyond(v))
+        .map(|v| v.name)
+        .collect();
+    if !diffusion.is_empty() {
+        let title = format!(
+            "BEYOND THE PAPER, {}X{}, {}: RMSE AGAINST THE DIFFUSION REFERENCE",
+            info.width,
+            info.height,
+            renderer.to_uppercase()
+        );
+        let path = stem.with_file_name(format!(
+            "{}-diffusion.png",
+            stem.file_name().and_then(|n| n.to_str()).unwrap_or("bench")
+        ));
+        write_chart(&path, &title, &rows, &diffusion)?;
+    }
+    eprintln!(
+        "bench: wrote {}.{{md,csv,json,png}} and the diffusion chart",
+        stem.display()
+    );
     let Some(base) = &a.baseline else {
         return Ok(0);
     };

@@ -48,6 +48,10 @@ fn error_axis(e: f64) -> f64 {
 }
 
 /// The chart as RGB8, rows top-down, `WIDTH` x `HEIGHT`.
+/// Tick steps on the cost axis, finest first, and the most ticks drawn.
+const TICK_STEPS: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
+const MAX_TICKS: f64 = 16.0;
+
 pub fn render(title: &str, x_label: &str, points: &[Point]) -> Vec<u8> {
     let atlas = font::atlas();
     let mut c = Canvas::new(WIDTH, HEIGHT, WHITE);
@@ -62,13 +66,19 @@ pub fn render(title: &str, x_label: &str, points: &[Point]) -> Vec<u8> {
     let px = |cost: f64| x0 + ((cost / max_cost) * (x1 - x0) as f64).round() as i32;
     let py = |e: f64| y0 - ((error_axis(e) / max_err) * (y0 - y1) as f64).round() as i32;
 
-    // Grid and ticks: every 0.5 of the floor across, decades of LSB up.
+    // Grid and ticks: a round step of the floor across (0.5 up to a few
+    // times the floor; coarser for the slow techniques, so that labels
+    // never overlap), decades of LSB up.
+    let step = TICK_STEPS
+        .into_iter()
+        .find(|s| max_cost / s <= MAX_TICKS)
+        .unwrap_or(TICK_STEPS[TICK_STEPS.len() - 1]);
     let mut tick = 0.0;
     while tick <= max_cost {
         let x = px(tick);
         c.line((x, y0), (x, y1), GRID);
         c.text(&atlas, x - 8, y0 + 6, &format!("{tick:.1}"), AXIS);
-        tick += 0.5;
+        tick += step;
     }
     for e in [0.0, 0.5, 1.0, 2.0, 5.0, 10.0, 20.0, 50.0, 100.0] {
         if error_axis(e) <= max_err {

@@ -3,6 +3,7 @@
 
 use crate::gpu::skin::Key;
 use crate::shading::{Model, Terms};
+use crate::technique::{Look, Specular, Technique};
 
 /// How a variant draws.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -16,6 +17,11 @@ pub enum Draw {
     Culled { key: Key },
     /// Nothing moved: the frame skips its draw (src/gpu/stage.rs).
     Idle,
+    /// A look beyond the paper, drawn as the app draws it
+    /// (src/gpu/frame.rs: every pass, float targets and tone mapping
+    /// included). Its error is against the brute-force diffusion reference
+    /// of the same pose (src/diffusion.rs), not against the paper's path.
+    Frame { look: Look, technique: Technique },
 }
 
 /// Which camera the variant sees the path from.
@@ -273,7 +279,83 @@ pub const ALL: &[Variant] = &[
         draw: Draw::Idle,
         ..skin("idle", Model::Paper, "full", None, "nothing moved: no draw")
     },
+    frame(
+        "preintegrated",
+        Look::PreIntegrated,
+        TECHNIQUE,
+        "Penner's lookup; error vs the diffusion reference",
+    ),
+    frame(
+        "kelemen",
+        Look::PreIntegrated,
+        Technique {
+            specular: Specular::Kelemen,
+            ..TECHNIQUE
+        },
+        "preintegrated with the Kelemen lobe; error vs the diffusion reference",
+    ),
+    frame(
+        "sss-11",
+        Look::ScreenSpace,
+        Technique {
+            sss_samples: 11,
+            ..TECHNIQUE
+        },
+        "screen-space scattering, 11 taps; error vs the diffusion reference",
+    ),
+    frame(
+        "sss-17",
+        Look::ScreenSpace,
+        Technique {
+            sss_samples: 17,
+            ..TECHNIQUE
+        },
+        "screen-space scattering, 17 taps; error vs the diffusion reference",
+    ),
+    frame(
+        "sss-25",
+        Look::ScreenSpace,
+        Technique {
+            sss_samples: 25,
+            ..TECHNIQUE
+        },
+        "screen-space scattering, 25 taps; error vs the diffusion reference",
+    ),
+    frame(
+        "sss-17-hdr",
+        Look::ScreenSpace,
+        Technique {
+            sss_samples: 17,
+            hdr: true,
+            ..TECHNIQUE
+        },
+        "sss 17 into the HDR target, ACES; error vs the reference, tone mapped",
+    ),
 ];
+
+/// The settings of the looks beyond the paper in the benchmark: the app's
+/// defaults less translucency, which the diffusion reference does not model
+/// (the default light never sits behind the ears long enough to matter).
+const TECHNIQUE: Technique = Technique {
+    specular: Specular::BlinnPhong,
+    translucency: false,
+    hdr: false,
+    exposure_ev: crate::technique::DEFAULT_EXPOSURE_EV,
+    light_intensity: 1.0,
+    sss_samples: crate::technique::DEFAULT_SSS_SAMPLES,
+};
+
+const fn frame(
+    name: &'static str,
+    look: Look,
+    technique: Technique,
+    what: &'static str,
+) -> Variant {
+    Variant {
+        draw: Draw::Frame { look, technique },
+        ..skin(name, Model::Paper, "full", None, what)
+    }
+}
 
 /// The skin pipelines the variants need, without repeats.
 pub fn keys(variants: &[Variant]) -> Vec<Key> {

@@ -15,8 +15,11 @@ use crate::bench::report::Samples;
 use crate::bench::variants::{self, Draw, Pose, Variant};
 use crate::camera::OrbitCamera;
 use crate::clock::Clock;
+use crate::diffusion::{self, SurfaceTexels};
 use crate::glsl;
 use crate::gpu::context::{self, GlInfo};
+use crate::gpu::frame::{Frame, HeadRenderer};
+use crate::gpu::physical::Pass;
 use crate::gpu::skin::{self, Skin};
 use crate::gpu::stage::BACKGROUND;
 use crate::gpu::timer::{self, GpuTimer, RING};
@@ -58,10 +61,19 @@ struct FrameRec {
     gpu_ms: Option<f64>,
 }
 
+/// The diffusion reference's texture size for the looks beyond the paper:
+/// the accuracy run's `--quick` size (0.2 s a pose here, against 2.6 s at
+/// 512²), since the benchmark reads back several poses.
+const DIFFUSION_MAP_SIZE: u32 = crate::diffusion_report::MAP_SIZE_QUICK;
+
 pub struct BenchStage {
     ctx: Box<dyn RenderingBackend>,
     gl: GlInfo,
-    skin: Skin,
+    /// The head in every look; its skin program holds the permutations.
+    heads: HeadRenderer,
+    /// The surface samples of the diffusion reference, when a variant
+    /// draws a look beyond the paper.
+    texels: Option<SurfaceTexels>,
     baselines: Vec<Pipeline>,
     timer: Option<GpuTimer>,
     clock: Clock,
@@ -73,6 +85,9 @@ pub struct BenchStage {
     drain: usize,
     sphere: Sphere,
     capture: Capture,
+    /// Draw the looks beyond the paper with the reference's irradiance map
+    /// (while measuring their error).
+    reference_pass: bool,
     done: Option<Box<dyn FnOnce(Output)>>,
 }
 
@@ -86,6 +101,18 @@ impl BenchStage {
         let gl = context::query(&*ctx, None);
         let keys = variants::keys(&cfg.variants);
         let skin = Skin::with_keys(&mut *ctx, gl.dialect, head, &keys, true)?;
+        let heads = HeadRenderer::with_skin(
+            &mut *ctx,
+            &gl,
+            head,
+            skin,
+            &crate::gpu::diffusion::EXTRA_KEYS,
+        )?;
+        let any_frame = cfg
+            .variants
+            .iter()
+            .any(|v| matches!(v.draw, Draw::Frame { .. }));
+        let texels = any_frame.then(|| SurfaceTexels::new(head, DIFFUSION_MAP_SIZE));
         let k = skin::constants();
         let mut baselines = Vec::new();
         for (name, frag) in glsl::BASELINES {
@@ -115,7 +142,8 @@ impl BenchStage {
         Ok(BenchStage {
             ctx,
             gl,
-            skin,
+            heads,
+            texels,
             baselines,
             timer,
             clock: Clock::start(),
@@ -125,6 +153,7 @@ impl BenchStage {
             drain: 0,
             sphere: visibility::bounding_sphere(&head.mesh.positions),
             capture: Capture { pass, color },
+            reference_pass: false,
             cfg,
             done: Some(done),
         })
@@ -147,24 +176,38 @@ impl BenchStage {
         let view_proj = camera.view_proj(w, h);
         let u = uniforms(view_proj, light.position(), camera.eye(), v.terms);
         let ctx = &mut *self.ctx;
+        if let Draw::Frame { look, technique } = v.draw {
+            let f = Frame {
+                view_proj,
+                eye: camera.eye(),
+                light: light.position(),
+                look,
+                technique,
+                terms: v.terms,
+                head_pass: self.reference_pass.then_some(Pass::Texture),
+            };
+            self.heads.draw(ctx, &f, pass, w, h, None);
+            return;
+        }
         let (r, g, b, a) = BACKGROUND;
         ctx.begin_pass(pass, PassAction::clear_color(r, g, b, a));
         match v.draw {
             Draw::Baseline(i) => {
-                if let Some(bindings) = self.skin.exact_bindings() {
+                let skin = &self.heads.skin;
+                if let Some(bindings) = skin.exact_bindings() {
                     ctx.apply_pipeline(&self.baselines[i]);
                     ctx.apply_bindings(bindings);
                     ctx.apply_uniforms(miniquad::UniformsSource::table(&u));
-                    ctx.draw(0, self.skin.index_count(), 1);
+                    ctx.draw(0, skin.index_count(), 1);
                 }
             }
-            Draw::Skin { key, lod } => self.skin.draw_key(ctx, key, lod, &u),
+            Draw::Skin { key, lod } => self.heads.skin.draw_key(ctx, key, lod, &u),
             Draw::Culled { key } => {
                 if visibility::sphere_visible(&view_proj, &self.sphere) {
-                    self.skin.draw_key(ctx, key, false, &u);
+                    self.heads.skin.draw_key(ctx, key, false, &u);
                 }
             }
-            Draw::Idle => {}
+            Draw::Idle | Draw::Frame { .. } => {}
         }
         ctx.end_render_pass();
     }
@@ -208,14 +251,49 @@ impl BenchStage {
                 if users.is_empty() {
                     continue;
                 }
+                let (frames, paper): (Vec<usize>, Vec<usize>) = users
+                    .into_iter()
+                    .partition(|&i| matches!(self.cfg.variants[i].draw, Draw::Frame { .. }));
                 self.read_back(&Variant { pose, ..exact }, frame, &mut reference);
-                for i in users {
+                for i in paper {
                     let v = self.cfg.variants[i];
                     self.read_back(&v, frame, &mut image);
                     samples[i].errors.push(compare(&reference, &image, bg));
                 }
+                if frames.is_empty() {
+                    continue;
+                }
+                // The looks beyond the paper against the brute-force
+                // diffusion reference of this pose, drawn with each
+                // variant's own settings (tone mapping, lobe), so that what
+                // differs is the diffusion.
+                let Some(map) = self.diffusion_map(pose, frame) else {
+                    continue;
+                };
+                let id = miniquad::TextureId::from_raw_id(miniquad::RawId::OpenGl(map));
+                for i in frames {
+                    let v = self.cfg.variants[i];
+                    self.heads.set_irradiance_map(id);
+                    self.reference_pass = true;
+                    self.read_back(&v, frame, &mut reference);
+                    self.reference_pass = false;
+                    self.read_back(&v, frame, &mut image);
+                    samples[i].errors.push(compare(&reference, &image, bg));
+                }
+                // SAFETY: a texture name float_map made and nothing holds.
+                unsafe { miniquad::gl::glDeleteTextures(1, &map) };
             }
         }
+    }
+
+    /// The diffusion reference's D[E] at this pose, as a float texture.
+    fn diffusion_map(&self, pose: Pose, frame: u64) -> Option<u32> {
+        let texels = self.texels.as_ref()?;
+        let (_, light) = self.pose(pose, frame);
+        let e = diffusion::irradiance(texels, light.position(), [1.0; 3]);
+        let d = diffusion::diffuse(texels, &e);
+        let map = diffusion::to_texture(texels, &d);
+        Some(crate::gpu::diffusion::float_map(DIFFUSION_MAP_SIZE, &map))
     }
 
     fn finish(&mut self) {
@@ -239,7 +317,7 @@ impl BenchStage {
             done(Output {
                 gl: self.gl.clone(),
                 samples,
-                triangles: self.skin.triangle_counts(),
+                triangles: self.heads.skin.triangle_counts(),
             });
         }
         window::order_quit();

@@ -56,7 +56,7 @@ pub struct Outcome {
 }
 
 /// The extra pipelines: `Local` and `Texture`, for both outputs.
-const EXTRA_KEYS: [physical::Key; 4] = [
+pub const EXTRA_KEYS: [physical::Key; 4] = [
     physical::Key {
         pass: Pass::Local,
         linear: false,
@@ -137,8 +137,9 @@ fn flip_rows(rgba: &[u8], w: u32) -> Vec<u8> {
     rgba.chunks(row).rev().flatten().copied().collect()
 }
 
-/// The reference map as a bilinear RGBA32F texture.
-fn float_map(size: u32, map: &[[f32; 3]]) -> u32 {
+/// The reference map as a bilinear RGBA32F texture; the caller deletes it
+/// (glDeleteTextures).
+pub fn float_map(size: u32, map: &[[f32; 3]]) -> u32 {
     let data: Vec<[f32; 4]> = map.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
     let n = size as i32;
     crate::gpu::accuracy::float_texture_filtered(n, n, &data, gl::GL_LINEAR)

@@ -71,6 +71,18 @@ impl HeadRenderer {
         extra: &[physical::Key],
     ) -> Result<HeadRenderer, String> {
         let skin = Skin::new(ctx, gl.dialect, head)?;
+        HeadRenderer::with_skin(ctx, gl, head, skin, extra)
+    }
+
+    /// [`HeadRenderer::new`] around a skin program built elsewhere (the
+    /// benchmark's, with its permutations).
+    pub fn with_skin(
+        ctx: &mut dyn RenderingBackend,
+        gl: &GlInfo,
+        head: &HeadAssets,
+        skin: Skin,
+        extra: &[physical::Key],
+    ) -> Result<HeadRenderer, String> {
         let post = Post::new(ctx, gl.dialect, gl.gl3)?;
         let caps = Capabilities {
             float_targets: post.float_targets,
