@@ -10,10 +10,16 @@ use std::process::Command;
 #[allow(dead_code)]
 mod glsl;
 
-// glsl.rs writes the skin profile's table into the shaders.
+// glsl.rs writes the skin profile's table into the shaders, and Penner's
+// pre-integrated table is integrated from it here, once (it was 12 % of
+// start-up: docs/PERFORMANCE.md).
 #[path = "src/profile.rs"]
 #[allow(dead_code)]
 mod profile;
+
+#[path = "src/preintegrated.rs"]
+#[allow(dead_code)]
+mod preintegrated;
 
 // build.rs uses only write_assets of the module's public API.
 #[allow(dead_code)]
@@ -47,6 +53,16 @@ fn main() {
     let out_dir = std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR for build scripts");
     validate_shaders(Path::new(&out_dir));
     write_default_head(Path::new(&out_dir));
+    write_preintegrated_table(Path::new(&out_dir));
+}
+
+/// `preintegrated.rgba`: [`preintegrated::table`] as raw RGBA8 bytes, which
+/// src/gpu/physical.rs embeds (a test checks they are what the function
+/// gives at run time).
+fn write_preintegrated_table(out_dir: &Path) {
+    println!("cargo:rerun-if-changed=src/preintegrated.rs");
+    let bytes: Vec<u8> = preintegrated::table().into_iter().flatten().collect();
+    std::fs::write(out_dir.join("preintegrated.rgba"), bytes).expect("write preintegrated.rgba");
 }
 
 /// Runs glslangValidator (Debian: glslang-tools) over every program in every
@@ -153,9 +169,9 @@ fn write_default_layers(out_dir: &Path) {
 }
 
 /// PNG bytes of an opaque layer, RGB (alpha is always 255). The layers are
-/// blurred, so zlib's default level halves the fast level's size: 320 KB
-/// for the two instead of 569 KB (both go into the web page), for about a
-/// second of build time, and they decode no slower (docs/PERFORMANCE.md).
+/// blurred, so zlib's default level nearly halves the fast level's size:
+/// 320 KB for the two instead of 569 KB (both go into the web page), for
+/// about a second of build time (docs/PERFORMANCE.md, "Start-up").
 fn encode_layer_png(rgb: &[u8], width: u32, height: u32) -> Vec<u8> {
     use image::codecs::png::{CompressionType, FilterType, PngEncoder};
     use image::ImageEncoder;

@@ -23,7 +23,9 @@ vec3 aces_fitted(vec3 x) {
     const float C = 2.43;
     const float D = 0.59;
     const float E = 0.14;
-    x = max(x, 0.0);
+    // Capped where the curve is already 1 (ACES_SATURATES, src/technique.rs),
+    // so x * x cannot overflow to inf / inf.
+    x = clamp(x, 0.0, ACES_SATURATES);
     return clamp((x * (A * x + B)) / (x * (C * x + D) + E), 0.0, 1.0);
 }
 

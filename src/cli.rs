@@ -14,6 +14,7 @@ usage: skin-sample [OPTIONS]
        skin-sample accuracy [--help]   GPU against the CPU reference
        skin-sample bench [--help]      run time against error, every variant
        skin-sample soak [--help]       a long run: memory, GL errors, drift
+       skin-sample startup [--help]    start-up time, phase by phase
        skin-sample plot-profile FILE.png  the diffusion profile and kernels
 
   --head FILE.obj        a head to show instead of the built-in one
@@ -44,6 +45,7 @@ usage: skin-sample [OPTIONS]
   --glsl 100|300es|330   force a GLSL dialect (default: from the context)
   --no-hud               start with the HUD hidden
   --vsync                wait for the display (default off: measure)
+  --startup-report       with --frames: one stderr line of start-up phases
   --write-layers FILE.png  write the head's dermal, epidermal and sub-dermal
                          layers side by side, then exit (no window)
   -h, --help             this text

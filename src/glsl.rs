@@ -399,9 +399,15 @@ pub fn sss_blur_sources(dialect: Dialect, samples: usize) -> (String, String) {
     )
 }
 
+/// The fitted ACES curve (shaders/tonemap.frag, src/technique.rs) reaches 1
+/// at about 7.3 (exposed linear): inputs are capped here, where it is 1
+/// after the clamp, so that x² cannot overflow.
+pub const ACES_SATURATES: f32 = 64.0;
+
 /// The last pass: `aces` tone maps, otherwise the colour is clamped.
 pub fn tonemap_sources(dialect: Dialect, aces: bool, k: &SkinConstants) -> (String, String) {
     let mut defines = constant_defines(k).to_vec();
+    defines.push(("ACES_SATURATES", float_literal(ACES_SATURATES)));
     if aces {
         defines.push(("TONEMAP_ACES", "1".to_string()));
     }

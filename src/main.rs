@@ -1,10 +1,10 @@
-//! skin-sample: starts things. Parse the options, load the head (a user's
-//! before any window opens, so bad input is reported first; the built-in
-//! one while the window opens), then hand over to the Stage.
+//! skin-sample: starts things. Parse the options, load the head (so bad
+//! input is reported before any window opens), then hand over to the Stage.
+//! Loading the built-in head while the window opens was tried and dropped:
+//! on 2 cores it slowed the window more than it hid (docs/PERFORMANCE.md).
 //! On the web the options come from the page URL's query (see [`web`]).
 
 use miniquad::conf::WebGLVersion;
-use skin_sample::assets::HeadAssets;
 use skin_sample::cli::{self, Command, Options};
 use skin_sample::clock::Clock;
 use skin_sample::gpu::stage::Stage;
@@ -88,13 +88,14 @@ fn main() {
         usage_error(&e);
     }
     phases.mark("arguments");
+    let head = load::head_timed(&opts, &mut phases).unwrap_or_else(|e| fail(&e));
+    for note in &head.notes {
+        eprintln!("note: {note}");
+    }
     #[cfg(not(target_arch = "wasm32"))]
     if let Some(path) = &opts.write_layers {
-        let head = load::head(&opts).unwrap_or_else(|e| fail(&e));
-        print_notes(&head);
         return screenshot::write_layer_sheet(path, &head).unwrap_or_else(|e| fail(&e));
     }
-    let head = PendingHead::start(&opts, clock, &mut phases);
     let conf = miniquad::conf::Conf {
         window_title: "Skin sample: Maj's real-time skin shader".to_string(),
         window_width: opts.width as i32,
@@ -115,7 +116,6 @@ fn main() {
     miniquad::start(conf, move || {
         // miniquad calls this once the window and its GL context exist.
         phases.mark("window and GL context (miniquad)");
-        let head = head.wait(&mut phases);
         let stage = Stage::new(head, &opts, clock).unwrap_or_else(|e| fail(&e));
         phases.mark("Stage::new: shaders, textures, buffers");
         // The first frame's end is the summary's `startup_ms`, on the same
@@ -125,64 +125,6 @@ fn main() {
         }
         Box::new(stage.with_alloc_counter(counting::allocations))
     });
-}
-
-fn print_notes(head: &HeadAssets) {
-    for note in &head.notes {
-        eprintln!("note: {note}");
-    }
-}
-
-/// The head, loaded before the window opens or while it opens.
-///
-/// A user's files load first, so that a bad file is one line on stderr
-/// before any window appears. The built-in head is no user input: on the
-/// desktop it loads on a worker while miniquad opens the window and creates
-/// the GL context, which is mostly waiting on the X server and the driver
-/// (issue 5: the two took about the same time; docs/PERFORMANCE.md). The
-/// web build has one thread and loads first.
-enum PendingHead {
-    Loaded(Box<HeadAssets>),
-    #[cfg(not(target_arch = "wasm32"))]
-    Loading(std::thread::JoinHandle<(Result<HeadAssets, String>, Phases)>),
-}
-
-impl PendingHead {
-    // The web build has no worker, so it reads neither `clock` nor the
-    // option's absence.
-    #[cfg_attr(target_arch = "wasm32", allow(unused_variables))]
-    fn start(opts: &Options, clock: Clock, phases: &mut Phases) -> PendingHead {
-        #[cfg(not(target_arch = "wasm32"))]
-        if opts.head.is_none() {
-            let opts = opts.clone();
-            return PendingHead::Loading(std::thread::spawn(move || {
-                let mut own = Phases::starting_now(clock);
-                (load::head_timed(&opts, &mut own), own)
-            }));
-        }
-        let head = load::head_timed(opts, phases).unwrap_or_else(|e| fail(&e));
-        print_notes(&head);
-        PendingHead::Loaded(Box::new(head))
-    }
-
-    /// The head, once loaded; the worker's phases join `phases` as
-    /// overlapping, and any wait for it is a phase of its own.
-    fn wait(self, phases: &mut Phases) -> HeadAssets {
-        match self {
-            PendingHead::Loaded(head) => *head,
-            #[cfg(not(target_arch = "wasm32"))]
-            PendingHead::Loading(worker) => {
-                let (head, own) = worker
-                    .join()
-                    .unwrap_or_else(|e| std::panic::resume_unwind(e));
-                phases.absorb(own);
-                phases.mark("waiting for the head after the window");
-                let head = head.unwrap_or_else(|e| fail(&e));
-                print_notes(&head);
-                head
-            }
-        }
-    }
 }
 
 /// The web side: options from the page URL's query, messages to the page.

@@ -45,23 +45,6 @@ impl Phases {
         }
     }
 
-    /// Phases timed on `clock` whose first runs from now: a worker's.
-    pub fn starting_now(clock: Clock) -> Phases {
-        Phases {
-            clock,
-            last_s: clock.now_s(),
-            phases: Vec::new(),
-        }
-    }
-
-    /// Takes in a worker's phases as tasks beside this thread's own.
-    pub fn absorb(&mut self, worker: Phases) {
-        for mut p in worker.phases {
-            p.overlapping = true;
-            self.phases.push(p);
-        }
-    }
-
     /// Ends a phase now: it ran from the end of the previous one.
     pub fn mark(&mut self, name: &'static str) {
         let now = self.clock.now_s();

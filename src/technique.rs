@@ -179,6 +179,8 @@ pub fn effective(look: Look, t: Technique, caps: Capabilities) -> (Look, Techniq
     (look, Technique { hdr: false, ..t })
 }
 
+pub use crate::glsl::ACES_SATURATES;
+
 /// Narkowicz 2015, "ACES Filmic Tone Mapping Curve": a fit of the ACES
 /// reference rendering and output transforms' tone curve, per channel, on
 /// exposed linear colour; the CPU mirror of shaders/tonemap.frag.
@@ -188,7 +190,9 @@ pub fn aces_fitted(x: f32) -> f32 {
     const C: f32 = 2.43;
     const D: f32 = 0.59;
     const E: f32 = 0.14;
-    let x = x.max(0.0);
+    // Past ACES_SATURATES the curve is 1 after the clamp; capping the input
+    // there keeps x² from overflowing to inf / inf = NaN.
+    let x = x.clamp(0.0, ACES_SATURATES);
     ((x * (A * x + B)) / (x * (C * x + D) + E)).clamp(0.0, 1.0)
 }
 
@@ -270,7 +274,9 @@ mod tests {
         }
         assert_eq!(aces_fitted(0.0), 0.0);
         assert_eq!(aces_fitted(-1.0), 0.0);
-        assert_eq!(aces_fitted(f32::INFINITY.min(1e30)), 1.0);
+        assert_eq!(aces_fitted(1e30), 1.0);
+        assert_eq!(aces_fitted(f32::INFINITY), 1.0);
+        assert_eq!(aces_fitted(f32::NAN.max(0.0)), 0.0);
         // The fit's published shape: mid-grey 0.18 maps near 0.27, 1 near 0.8.
         assert!((aces_fitted(0.18) - 0.267).abs() < 0.01);
         assert!((aces_fitted(1.0) - 0.804).abs() < 0.01);

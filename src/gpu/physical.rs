@@ -128,14 +128,15 @@ pub fn constants() -> PhysicalConstants {
     }
 }
 
+/// Penner's table, integrated by build.rs (src/preintegrated.rs table()).
+static TABLE_RGBA: &[u8] = include_bytes!(concat!(env!("OUT_DIR"), "/preintegrated.rgba"));
+
 /// Penner's table as an image the GPU samples bilinearly.
 pub fn lut_image() -> Image {
-    let (w, h) = (preintegrated::NOL_COLUMNS, preintegrated::KAPPA_ROWS);
-    let texels = preintegrated::table();
     Image {
-        width: w as u32,
-        height: h as u32,
-        rgba: texels.into_iter().flatten().collect(),
+        width: preintegrated::NOL_COLUMNS as u32,
+        height: preintegrated::KAPPA_ROWS as u32,
+        rgba: TABLE_RGBA.to_vec(),
     }
 }
 
@@ -251,8 +252,10 @@ mod tests {
     }
 
     #[test]
-    fn the_table_image_is_whole() {
+    fn the_embedded_table_is_the_one_the_code_integrates() {
         let img = lut_image();
         assert_eq!(img.rgba.len(), (img.width * img.height * 4) as usize);
+        let now: Vec<u8> = preintegrated::table().into_iter().flatten().collect();
+        assert_eq!(img.rgba, now);
     }
 }
