@@ -23,6 +23,7 @@ OUT vec2 v_uv;
 OUT vec3 v_light_ts; // surface-to-light, tangent space, unnormalised
 OUT vec3 v_view_ts;  // surface-to-eye, tangent space, unnormalised
 OUT float v_curvature;
+OUT vec3 v_world;    // world position, mm: the light's depth map (shadow.frag)
 
 void main() {
     vec4 world = u_model * vec4(in_pos, 1.0);
@@ -37,5 +38,6 @@ void main() {
     v_view_ts = vec3(dot(to_eye, t), dot(to_eye, b), dot(to_eye, n));
     v_uv = in_uv;
     v_curvature = in_curvature;
+    v_world = world.xyz;
     gl_Position = u_view_proj * world;
 }

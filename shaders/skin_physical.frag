@@ -25,15 +25,19 @@ uniform sampler2D u_epidermal;
 uniform sampler2D u_subdermal;
 uniform sampler2D u_normal_map;
 uniform sampler2D u_noise;
-uniform sampler2D u_thickness;  // R: thickness, 1.0 = THICKNESS_MM_AT_ONE
+uniform sampler2D u_thickness;  // R: thickness, 1.0 = THICKNESS_MM_AT_ONE;
+                                // or the light's depth map (u_options.z)
 uniform sampler2D u_lut;        // Penner's table (src/preintegrated.rs)
 uniform sampler2D u_irradiance; // blurred irradiance: screen or UV space
 uniform vec4 u_viewport;        // xy: 1 / the target's size in pixels
+uniform mat4 u_light_view_proj; // the depth map's projection (src/shadow.rs)
+uniform vec3 u_light_pos;       // mm, as in skin.vert
 
 IN vec2 v_uv;
 IN vec3 v_light_ts;
 IN vec3 v_view_ts;
 IN float v_curvature;
+IN vec3 v_world;
 
 #ifdef DIFFUSE_PREINTEGRATED
 // Penner and Borshukov 2011, "Pre-Integrated Skin Shading" (GPU Pro 2): the
@@ -50,6 +54,20 @@ vec3 preintegrated(float NoL, float curvature) {
     return u_light_color.rgb * (s * s);
 }
 #endif
+
+// The tissue the light crossed to reach this point, mm: from the head's
+// thickness map, or (u_options.z = 1, a head without one) from the light's
+// depth map: this point's distance to the light less the distance to the
+// first surface the light meets on its way (Jimenez et al. 2010, sec. 3).
+float thickness_mm() {
+    if (u_options.z > 0.5) {
+        vec4 p = u_light_view_proj * vec4(v_world, 1.0);
+        vec2 at = p.xy / p.w * 0.5 + 0.5;
+        float first = texture2D(u_thickness, at).r;
+        return max(distance(u_light_pos, v_world) - first - DEPTH_MAP_BIAS_MM, 0.0);
+    }
+    return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
+}
 
 void main() {
     vec3 N = normalize_or(texture2D(u_normal_map, v_uv).xyz * 2.0 - 1.0,
@@ -78,8 +96,8 @@ void main() {
 #endif
     // The geometric normal is z in tangent space.
     float NgoL = normalize_or(v_light_ts, vec3(0.0, 0.0, 1.0)).z;
-    float d_mm = texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
-    vec3 through = u_options.x * skin_translucency(NgoL, d_mm);
+    float d_mm = thickness_mm();
+    vec3 through = u_options.x * skin_translucency(NgoL, d_mm, u_options.z);
 
     vec3 c = A * (1.0 - F_AVG) * (u_terms.x * u_ambient.rgb + DE + u_terms.y * through)
            + u_terms.z * skin_specular(N, L, V, Cnoise);

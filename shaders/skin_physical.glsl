@@ -43,6 +43,12 @@ const float KELEMEN_RHO_S = 0.18;
 // Jimenez et al. 2010: the transmitted light wraps 0.3 past the terminator
 // (E = max(0.3 + dot(-N, L), 0)), so back light reaches rims it grazes.
 const float TRANSLUCENCY_WRAP = 0.3;
+// With the light's depth map: the range of -N.L over which the term fades
+// in past the terminator, and the depth difference (mm) below which tissue
+// counts as none (the fp16 distances step 0.25-0.5 mm at 300-600 mm; an
+// ear is 2-5 mm thick, so a larger bias would turn its red white).
+const vec2 DEPTH_MAP_FADE = vec2(0.25, 0.6);
+const float DEPTH_MAP_BIAS_MM = 0.5;
 
 vec3 skin_albedo(vec3 Cd, vec3 Cs1, vec3 Cs2) {
     return W_DERMAL * Cd + W_EPIDERMAL * Cs1 + W_SUBDERMAL * Cs2;
@@ -120,7 +126,15 @@ vec3 transmittance(float d) {
 // Translucency" (IEEE CG&A): the light that crossed d mm of tissue from the
 // lit side, seen on the other. NgoL: the geometric (not normal-mapped)
 // normal against L, negative where the light is behind the surface.
-vec3 skin_translucency(float NgoL, float d_mm) {
-    float wrap = max(TRANSLUCENCY_WRAP - NgoL, 0.0);
+//   depth_map  0 for a thickness map: the light wraps TRANSLUCENCY_WRAP
+//         past the terminator. 1 for the light's depth map: there a surface
+//         the light grazes is the first surface, and the map's texels and
+//         fp16 distances leave its thickness as noise of a few mm, which
+//         showed as bright streaks along the terminator; so no wrap, and
+//         the term fades in over DEPTH_MAP_FADE of -N.L (by eye on the Lee
+//         Perry-Smith scan: streaks gone, back-lit ears still lit).
+vec3 skin_translucency(float NgoL, float d_mm, float depth_map) {
+    float wrap = depth_map > 0.5 ? smoothstep(DEPTH_MAP_FADE.x, DEPTH_MAP_FADE.y, -NgoL)
+                                 : max(TRANSLUCENCY_WRAP - NgoL, 0.0);
     return u_light_color.rgb * transmittance(d_mm) * wrap;
 }

@@ -62,6 +62,7 @@ pub const SKIN_PHYSICAL_FRAG: &str = include_str!("../shaders/skin_physical.frag
 pub const POST_VERT: &str = include_str!("../shaders/post.vert");
 pub const SSS_BLUR_FRAG: &str = include_str!("../shaders/sss_blur.frag");
 pub const TONEMAP_FRAG: &str = include_str!("../shaders/tonemap.frag");
+pub const SHADOW_FRAG: &str = include_str!("../shaders/shadow.frag");
 
 /// The version line and the dialect macros. `highp` everywhere precision
 /// qualifiers exist, samplers included: GLSL ES 1.00 leaves samplers at lowp
@@ -422,6 +423,15 @@ pub fn tonemap_sources(dialect: Dialect, aces: bool, k: &SkinConstants) -> (Stri
     )
 }
 
+/// The light's depth map (shaders/shadow.frag) over skin.vert.
+pub fn shadow_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) {
+    let defines = constant_defines(k);
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        assemble(dialect, Stage::Fragment, &defines, &[SHADOW_FRAG]),
+    )
+}
+
 /// The issue-2 models writing linear colour, for the HDR target.
 pub fn skin_linear_sources(
     dialect: Dialect,
@@ -483,6 +493,8 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         let (vs, fs) = tonemap_sources(dialect, aces, k);
         out.push((format!("tonemap-aces{aces}"), vs, fs));
     }
+    let (vs, fs) = shadow_sources(dialect, k);
+    out.push(("shadow".to_string(), vs, fs));
     for (name, vs, fs) in [
         ("marker", MARKER_VERT, MARKER_FRAG),
         ("hud", HUD_VERT, HUD_FRAG),

@@ -35,6 +35,7 @@ pub mod profile;
 pub mod reference;
 pub mod screenshot;
 pub mod shading;
+pub mod shadow;
 pub mod soak;
 pub mod startup;
 pub mod stats;

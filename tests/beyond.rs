@@ -624,3 +624,65 @@ fn kelemen_changes_only_the_highlights() {
         );
     }
 }
+
+/// A loaded head has no thickness map: translucency goes through the
+/// light's depth map (src/shadow.rs). The Lee Perry-Smith scan from the
+/// side, lit from behind on the camera's side: only the ear changes, and
+/// it turns red. Measured at 320x180: see the bounds.
+#[test]
+fn back_lit_ear_of_a_loaded_head_through_the_depth_map() {
+    if !display_or_skip("back_lit_ear_of_a_loaded_head_through_the_depth_map") {
+        return;
+    }
+    let Some(heads) = shared_heads("back_lit_ear_of_a_loaded_head_through_the_depth_map") else {
+        return;
+    };
+    let obj = heads.join("lee_perry_smith/LeePerrySmith.obj");
+    let obj = obj.to_str().unwrap();
+    let dir = temp_dir("beyond-depth-map");
+    let base = [
+        "--head",
+        obj,
+        "--camera",
+        "1.4,0.1,380",
+        "--light",
+        "2.9,0.1,300",
+        "--model",
+        "sss",
+        "--hdr",
+        "--light-intensity",
+        "4",
+    ];
+    let on = shot(&dir, "on", &base);
+    let off = shot(&dir, "off", &with(&base, &["--no-translucency"]));
+    let (mut n, mut rise) = (0usize, [0.0f64; 3]);
+    let (mut x0, mut x1, mut y0, mut y1) = (usize::MAX, 0, usize::MAX, 0);
+    for (i, (p, q)) in off.px.iter().zip(&on.px).enumerate() {
+        if max_channel_diff(*p, *q) <= 1 {
+            continue;
+        }
+        n += 1;
+        for c in 0..3 {
+            rise[c] += q[c] as f64 - p[c] as f64;
+        }
+        let (x, y) = (i % on.w, i / on.w);
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    let mean = rise.map(|r| r / n.max(1) as f64);
+    eprintln!("depth map: {n} pixels changed, mean rise {mean:?}, box x {x0}-{x1} y {y0}-{y1}");
+    // Measured at 320x180: 52 pixels, red +16.1, green +4.3, blue +4.2 LSB,
+    // all inside the ear (x 156-170, y 49-76; 400x300: 157 pixels, red
+    // +15.3, green +4.1). Bounds: at least 20 pixels, red at least 5 LSB and
+    // twice green, and a box no larger than an ear.
+    assert!(n >= 20, "only {n} pixels changed; {}", on.path.display());
+    assert!(
+        mean[0] >= 5.0 && mean[0] >= 2.0 * mean[1],
+        "not red: {mean:?}; {}",
+        on.path.display()
+    );
+    assert!(
+        x1 - x0 <= on.w / 5 && y1 - y0 <= on.h / 5 + on.h / 10,
+        "changes spread over x {x0}-{x1} y {y0}-{y1}: not just the ear; {}",
+        on.path.display()
+    );
+}

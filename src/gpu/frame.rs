@@ -16,7 +16,10 @@
 //! The light marker, when given, is drawn after the head in the same target.
 
 use glam::{Mat4, Vec3};
-use miniquad::{PassAction, RenderPass, RenderingBackend};
+use miniquad::{
+    FilterMode, MipmapFilterMode, PassAction, Pipeline, RenderPass, RenderingBackend,
+    TextureFormat, TextureParams, TextureWrap, UniformsSource,
+};
 
 use crate::assets::HeadAssets;
 use crate::gpu::context::GlInfo;
@@ -28,6 +31,7 @@ use crate::gpu::stage::BACKGROUND;
 use crate::gpu::textures::{self, Sampling};
 use crate::images::Image;
 use crate::shading::{self, Terms, PAPER_MATERIAL};
+use crate::shadow::{self, SHADOW_MAP_SIZE};
 use crate::technique::{self, Capabilities, Diffusion, Look, Specular, Technique};
 use crate::visibility::{self, Sphere};
 
@@ -50,11 +54,24 @@ pub struct Frame {
     pub head_pass: Option<Pass>,
 }
 
+/// The light's depth map (src/shadow.rs): for translucency through a head
+/// without a thickness map.
+struct DepthMap {
+    pipeline: Pipeline,
+    pass: RenderPass,
+}
+
+/// Where the depth map has no surface: farther than any light distance, so
+/// the thickness there is 0 (fp16 holds it).
+const DEPTH_MAP_CLEAR_MM: f32 = 60000.0;
+
 pub struct HeadRenderer {
     pub skin: Skin,
     pub physical: Physical,
     pub post: Post,
     pub caps: Capabilities,
+    /// Built for a head without a thickness map, where float targets exist.
+    depth_map: Option<DepthMap>,
     /// The head's bounding sphere: its draw is skipped outside the view and
     /// decimated when small on screen (src/visibility.rs).
     sphere: Sphere,
@@ -93,12 +110,39 @@ impl HeadRenderer {
             Sampling::BilinearClamp,
         );
         let keys = [&physical::APP_KEYS[..], extra].concat();
-        let physical = Physical::new(ctx, gl.dialect, head, &skin, &keys, black)?;
+        let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &keys, black)?;
+        let depth_map = if head.thickness.is_none() && caps.float_targets {
+            let (vs, fs) = crate::glsl::shadow_sources(gl.dialect, &skin::constants());
+            let label = format!("light depth map (GLSL {})", gl.dialect.name());
+            let pipeline = skin::new_pipeline(ctx, &vs, &fs, true, &label)?;
+            let params = |format, filter| TextureParams {
+                format,
+                width: SHADOW_MAP_SIZE,
+                height: SHADOW_MAP_SIZE,
+                wrap: TextureWrap::Clamp,
+                min_filter: filter,
+                mag_filter: filter,
+                mipmap_filter: MipmapFilterMode::None,
+                ..Default::default()
+            };
+            // Nearest: a distance blended across a silhouette is no
+            // distance at all.
+            let color = ctx.new_render_texture(params(TextureFormat::RGBA16F, FilterMode::Nearest));
+            let depth = ctx.new_render_texture(params(TextureFormat::Depth, FilterMode::Nearest));
+            physical.set_depth_map(color);
+            Some(DepthMap {
+                pipeline,
+                pass: ctx.new_render_pass(color, Some(depth)),
+            })
+        } else {
+            None
+        };
         Ok(HeadRenderer {
             skin,
             physical,
             post,
             caps,
+            depth_map,
             sphere: visibility::bounding_sphere(&head.mesh.positions),
         })
     }
@@ -137,6 +181,34 @@ impl HeadRenderer {
             u_terms: f.terms.as_vec4(),
         };
         let (w, h) = (width.max(1.0) as u32, height.max(1.0) as u32);
+        // Translucency needs a thickness: the head's map, or the light's
+        // depth map drawn now (only for the looks that use it).
+        let through_depth = t.translucency
+            && diffusion != Diffusion::None
+            && !self.physical.has_thickness
+            && self.depth_map.is_some();
+        let light_view_proj = if through_depth {
+            shadow::light_view_proj(f.light, self.sphere)
+        } else {
+            None
+        };
+        if let (Some(vp), Some(dm)) = (light_view_proj, &self.depth_map) {
+            let c = DEPTH_MAP_CLEAR_MM;
+            ctx.begin_pass(Some(dm.pass), PassAction::clear_color(c, c, c, 1.0));
+            if let Some((bindings, count)) = self.skin.geometry(false) {
+                let lu = skin::Uniforms {
+                    u_view_proj: vp,
+                    ..u
+                };
+                ctx.apply_pipeline(&dm.pipeline);
+                ctx.apply_bindings(bindings);
+                ctx.apply_uniforms(UniformsSource::table(&lu));
+                ctx.draw(0, count, 1);
+            }
+            ctx.end_render_pass();
+        }
+        let translucent =
+            t.translucency && (self.physical.has_thickness || light_view_proj.is_some());
         let pu = physical::Uniforms {
             u_model: Mat4::IDENTITY,
             u_view_proj: f.view_proj,
@@ -147,12 +219,13 @@ impl HeadRenderer {
             u_specular_power: m.specular_power,
             u_terms: u.u_terms,
             u_options: [
-                (t.translucency && self.physical.has_thickness) as u32 as f32,
+                translucent as u32 as f32,
                 (t.specular == Specular::Kelemen) as u32 as f32,
-                0.0,
+                light_view_proj.is_some() as u32 as f32,
                 0.0,
             ],
             u_viewport: [1.0 / w as f32, 1.0 / h as f32, 0.0, 0.0],
+            u_light_view_proj: light_view_proj.unwrap_or(Mat4::IDENTITY),
         };
         let sss = diffusion == Diffusion::ScreenSpace && f.head_pass.is_none();
         let offscreen = t.hdr || sss;

@@ -76,7 +76,8 @@ pub const IMAGES: [&str; 8] = [
     "u_lut",
     "u_irradiance",
 ];
-/// Where u_irradiance sits in the bindings' images.
+/// Where u_thickness and u_irradiance sit in the bindings' images.
+const THICKNESS_SLOT: usize = 5;
 const IRRADIANCE_SLOT: usize = 7;
 
 /// Field order and names follow `meta()` and the GLSL.
@@ -93,6 +94,7 @@ pub struct Uniforms {
     pub u_terms: [f32; 4],
     pub u_options: [f32; 4],
     pub u_viewport: [f32; 4],
+    pub u_light_view_proj: Mat4,
 }
 
 pub fn meta() -> ShaderMeta {
@@ -111,6 +113,7 @@ pub fn meta() -> ShaderMeta {
                 u("u_terms", UniformType::Float4),
                 u("u_options", UniformType::Float4),
                 u("u_viewport", UniformType::Float4),
+                u("u_light_view_proj", UniformType::Mat4),
             ],
         },
     }
@@ -202,6 +205,14 @@ impl Physical {
         })
     }
 
+    /// Points u_thickness at the light's depth map (a head without a
+    /// thickness map; u_options.z = 1).
+    pub fn set_depth_map(&mut self, texture: TextureId) {
+        for (_, b, _) in &mut self.bindings {
+            b.images[THICKNESS_SLOT] = texture;
+        }
+    }
+
     /// Points u_irradiance at another texture (a new target after a resize,
     /// or the reference's map). Allocates nothing.
     pub fn set_irradiance(&mut self, texture: TextureId) {
@@ -241,6 +252,7 @@ mod tests {
             .sum();
         assert_eq!(std::mem::size_of::<Uniforms>(), declared);
         assert_eq!(IMAGES[IRRADIANCE_SLOT], "u_irradiance");
+        assert_eq!(IMAGES[THICKNESS_SLOT], "u_thickness");
         assert_eq!(&IMAGES[..skin::IMAGES.len()], &skin::IMAGES[..]);
     }
 
