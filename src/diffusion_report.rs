@@ -58,6 +58,16 @@ pub fn shots() -> Vec<(String, Shot)> {
             Shot::Look(Look::PreIntegrated, t),
         ),
     ];
+    // Translucency is not in the reference: this row says how much light it
+    // adds at these poses (lit from the front: little).
+    let translucent = Technique {
+        translucency: true,
+        ..t
+    };
+    out.push((
+        "preintegrated + translucency".to_string(),
+        Shot::Look(Look::PreIntegrated, translucent),
+    ));
     for n in crate::technique::SSS_SAMPLE_COUNTS {
         let t = Technique {
             sss_samples: n,
@@ -148,10 +158,16 @@ fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), String> {
 }
 
 fn file_name(s: &str) -> String {
-    s.chars()
-        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
-        .collect::<String>()
-        .replace("__", "_")
+    // Each run of characters that are not letters or digits becomes one _.
+    let mut out = String::new();
+    for c in s.chars() {
+        if c.is_ascii_alphanumeric() {
+            out.push(c);
+        } else if !out.ends_with('_') {
+            out.push('_');
+        }
+    }
+    out
 }
 
 /// The diffusion check's GPU request and what the report needs of it.
@@ -293,5 +309,9 @@ mod tests {
         }
         assert_eq!(file_name("sss 17"), "sss_17");
         assert_eq!(file_name("none (local)"), "none_local_");
+        assert_eq!(
+            file_name("preintegrated + translucency"),
+            "preintegrated_translucency"
+        );
     }
 }

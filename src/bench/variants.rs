@@ -295,6 +295,16 @@ pub const ALL: &[Variant] = &[
         "preintegrated with the Kelemen lobe; error vs the diffusion reference",
     ),
     frame(
+        "translucent",
+        Look::PreIntegrated,
+        Technique {
+            translucency: true,
+            ..TECHNIQUE
+        },
+        "preintegrated with translucency (a loaded head: the light's depth map); \
+         its error includes the transmitted light the reference does not model",
+    ),
+    frame(
         "sss-11",
         Look::ScreenSpace,
         Technique {
