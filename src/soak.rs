@@ -60,7 +60,7 @@ pub const MAX_DRIFT_RATIO: f64 = 1.5;
 /// shading model.
 pub const CYCLE_FRAMES: u64 = 100;
 /// The shading model switches (key M) every this many frames.
-pub const MODEL_PERIOD_FRAMES: u64 = 50;
+pub const MODEL_PERIOD_FRAMES: u64 = 25;
 /// Pixels of drag per frame while the scripted mouse button is down.
 const DRAG_PX_PER_FRAME: f32 = 3.0;
 /// Frames of the resize storm: a new window size every frame.
@@ -295,7 +295,8 @@ pub fn script(plan: &Plan, i: u64, out: &mut Vec<Inject>) {
     }
     let (cx, cy) = (plan.width as f32 * 0.5, plan.height as f32 * 0.5);
     let c = i % CYCLE_FRAMES;
-    // The model switches twice a cycle, so each tenth shows both equally.
+    // The look switches four times a cycle, so each tenth shows every look
+    // (paper, corrected, preintegrated, sss) equally.
     if i.is_multiple_of(MODEL_PERIOD_FRAMES) && i > 0 {
         out.push(Inject::KeyDown(Key::NextModel, false));
         out.push(Inject::KeyUp(Key::NextModel));
