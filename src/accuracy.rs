@@ -461,7 +461,9 @@ pub fn heat_map(width: u32, height: u32, err: &[f64], mask: &[bool]) -> Vec<u8> 
     out
 }
 
-fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), String> {
+/// An RGBA8 image, rows top first, into `path` (inside the run's own out
+/// folder: see [`prepare_out_dir`]).
+pub fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), String> {
     image::save_buffer(path, rgba, w, h, image::ExtendedColorType::Rgba8)
         .map_err(|e| format!("{}: {e}", path.display()))
 }

@@ -189,20 +189,7 @@ fn write_chart(
         })
         .collect();
     let rgb = chart::render(title, "FRAME INTERVAL / UNLIT (SAME RUN)", &points);
-    let file = std::fs::OpenOptions::new()
-        .write(true)
-        .create_new(true)
-        .open(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
-    let enc = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
-    image::ImageEncoder::write_image(
-        enc,
-        &rgb,
-        chart::WIDTH,
-        chart::HEIGHT,
-        image::ExtendedColorType::Rgb8,
-    )
-    .map_err(|e| format!("{}: {e}", path.display()))
+    crate::plot::write_rgb_png(path, chart::WIDTH, chart::HEIGHT, &rgb)
 }
 
 /// Turns the samples into the reports and writes them; returns the exit

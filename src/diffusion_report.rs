@@ -8,7 +8,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use crate::accuracy::heat_map;
+use crate::accuracy::{heat_map, write_png};
 use crate::assets::HeadAssets;
 use crate::camera::OrbitCamera;
 use crate::diffusion::{self, SurfaceTexels};
@@ -150,11 +150,6 @@ pub fn head_mask(rgba: &[u8]) -> Vec<bool> {
     rgba.chunks(4)
         .map(|p| (0..3).any(|c| p[c].abs_diff(bg[c]) > 1))
         .collect()
-}
-
-fn write_png(path: &Path, w: u32, h: u32, rgba: &[u8]) -> Result<(), String> {
-    image::save_buffer(path, rgba, w, h, image::ExtendedColorType::Rgba8)
-        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 fn file_name(s: &str) -> String {

@@ -86,20 +86,7 @@ impl Canvas {
 
     /// Writes the picture as an RGB PNG; never overwrites a file.
     pub fn write_png(&self, path: &Path) -> Result<(), String> {
-        let file = std::fs::OpenOptions::new()
-            .write(true)
-            .create_new(true)
-            .open(path)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
-        let enc = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
-        image::ImageEncoder::write_image(
-            enc,
-            &self.rgb,
-            self.width,
-            self.height,
-            image::ExtendedColorType::Rgb8,
-        )
-        .map_err(|e| format!("{}: {e}", path.display()))
+        write_rgb_png(path, self.width, self.height, &self.rgb)
     }
 }
 
@@ -382,6 +369,19 @@ pub fn write_profile(path: &Path) -> Result<(), String> {
         rgb: render_profile(),
     };
     c.write_png(path)
+}
+
+/// An RGB8 image into a new file at `path`; an existing file is an error,
+/// never overwritten.
+pub fn write_rgb_png(path: &Path, width: u32, height: u32, rgb: &[u8]) -> Result<(), String> {
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .create_new(true)
+        .open(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let enc = image::codecs::png::PngEncoder::new(std::io::BufWriter::new(file));
+    image::ImageEncoder::write_image(enc, rgb, width, height, image::ExtendedColorType::Rgb8)
+        .map_err(|e| format!("{}: {e}", path.display()))
 }
 
 #[cfg(test)]

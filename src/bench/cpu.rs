@@ -64,11 +64,12 @@ fn scene_frame(
     *last = Some(*scene);
     let (w, h) = size;
     let view_proj = scene.camera.view_proj(w, h);
-    let u = crate::gpu::bench::uniforms(
+    let u = crate::gpu::skin::Uniforms::paper(
         view_proj,
         scene.light.position(),
         scene.camera.eye(),
         scene.terms,
+        crate::shading::LIGHT_COLOR,
     );
     black_box(&u);
     let visible = visibility::sphere_visible(&view_proj, sphere);

@@ -4,7 +4,7 @@
 //! back each variant at a few poses for its error against the exact path,
 //! hands the samples over and quits.
 
-use glam::{Mat4, Vec3};
+use glam::Vec3;
 use miniquad::{
     window, EventHandler, PassAction, Pipeline, RenderPass, RenderingBackend, TextureFormat,
     TextureId, TextureParams,
@@ -25,7 +25,7 @@ use crate::gpu::stage::BACKGROUND;
 use crate::gpu::timer::{self, GpuTimer, RING};
 use crate::light::Light;
 use crate::path::{self, PATH_LIGHT_PERIOD_FRAMES};
-use crate::shading::{self, Model, Terms, PAPER_MATERIAL};
+use crate::shading::{self, Model, Terms};
 use crate::visibility::{self, Sphere};
 
 /// What the run is asked for.
@@ -174,7 +174,14 @@ impl BenchStage {
         let (camera, light) = self.pose(v.pose, frame);
         let (w, h) = (self.cfg.width as f32, self.cfg.height as f32);
         let view_proj = camera.view_proj(w, h);
-        let u = uniforms(view_proj, light.position(), camera.eye(), v.terms);
+        let light_color = shading::LIGHT_COLOR;
+        let u = skin::Uniforms::paper(
+            view_proj,
+            light.position(),
+            camera.eye(),
+            v.terms,
+            light_color,
+        );
         let ctx = &mut *self.ctx;
         if let Draw::Frame { look, technique } = v.draw {
             let f = Frame {
@@ -340,24 +347,6 @@ fn compare(a: &[u8], b: &[u8], bg: [u8; 3]) -> (f64, u64, u8) {
         n += 3;
     }
     (sq, n, max)
-}
-
-/// The skin uniforms of one pose, as the Stage builds them; also timed
-/// without GL by src/bench/cpu.rs.
-pub fn uniforms(view_proj: Mat4, light: Vec3, eye: Vec3, terms: Terms) -> skin::Uniforms {
-    let m = PAPER_MATERIAL;
-    skin::Uniforms {
-        u_model: Mat4::IDENTITY,
-        u_view_proj: view_proj,
-        u_light_pos: light,
-        u_eye_pos: eye,
-        u_ambient: m.ambient,
-        u_diffuse: m.diffuse,
-        u_specular: m.specular,
-        u_light_color: shading::LIGHT_COLOR,
-        u_specular_power: m.specular_power,
-        u_terms: terms.as_vec4(),
-    }
 }
 
 impl EventHandler for BenchStage {

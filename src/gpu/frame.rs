@@ -168,18 +168,7 @@ impl HeadRenderer {
         let i = t.light_intensity;
         let c = shading::LIGHT_COLOR;
         let light_color = [c[0] * i, c[1] * i, c[2] * i, c[3]];
-        let u = skin::Uniforms {
-            u_model: Mat4::IDENTITY,
-            u_view_proj: f.view_proj,
-            u_light_pos: f.light,
-            u_eye_pos: f.eye,
-            u_ambient: m.ambient,
-            u_diffuse: m.diffuse,
-            u_specular: m.specular,
-            u_light_color: light_color,
-            u_specular_power: m.specular_power,
-            u_terms: f.terms.as_vec4(),
-        };
+        let u = skin::Uniforms::paper(f.view_proj, f.light, f.eye, f.terms, light_color);
         let (w, h) = (width.max(1.0) as u32, height.max(1.0) as u32);
         // Translucency needs a thickness: the head's map, or the light's
         // depth map drawn now (only for the looks that use it).

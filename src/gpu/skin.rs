@@ -52,6 +52,33 @@ pub struct Uniforms {
     pub u_terms: [f32; 4],
 }
 
+impl Uniforms {
+    /// One pose with the paper's material (src/shading.rs) and a light of
+    /// `light_color` (linear, times its intensity): what the app draws
+    /// (src/gpu/frame.rs), the benchmark draws, and src/bench/cpu.rs times.
+    pub fn paper(
+        view_proj: Mat4,
+        light: Vec3,
+        eye: Vec3,
+        terms: shading::Terms,
+        light_color: [f32; 4],
+    ) -> Uniforms {
+        let m = PAPER_MATERIAL;
+        Uniforms {
+            u_model: Mat4::IDENTITY,
+            u_view_proj: view_proj,
+            u_light_pos: light,
+            u_eye_pos: eye,
+            u_ambient: m.ambient,
+            u_diffuse: m.diffuse,
+            u_specular: m.specular,
+            u_light_color: light_color,
+            u_specular_power: m.specular_power,
+            u_terms: terms.as_vec4(),
+        }
+    }
+}
+
 pub fn meta() -> ShaderMeta {
     let u = |name: &str, t| UniformDesc::new(name, t);
     ShaderMeta {
