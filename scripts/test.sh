@@ -30,7 +30,7 @@ cargo fmt --all -- --check
 echo "== cargo clippy -- -D warnings"
 cargo clippy --release --all-targets -- -D warnings
 echo "== cargo test (GL tests under Xvfb)"
-xvfb-run -a -s '-screen 0 1280x720x24' cargo test --release
+xvfb-run -a -s '-screen 0 1920x1080x24' cargo test --release
 
 # --- The web build and its browser test (docs/WEB.md) ----------------------
 # Debian's chromium (headless, WebGL on SwiftShader) against dist/ served on

@@ -4,6 +4,9 @@
 // normal map's normals directly. The vectors stay unnormalised: a point
 // light's vector is linear across a triangle, and the fragment normalises.
 //
+// UV_SPACE (texture-space diffusion's irradiance pass) places each vertex at
+// its texture coordinates instead of projecting it.
+//
 // Spaces: in_pos, in_normal, in_tangent are in model space; u_light_pos and
 // u_eye_pos in world space. u_model is a rotation, uniform scale and
 // translation (the head is never sheared), so mat3(u_model) maps directions.
@@ -39,5 +42,11 @@ void main() {
     v_uv = in_uv;
     v_curvature = in_curvature;
     v_world = world.xyz;
+#ifdef UV_SPACE
+    // Texture-space diffusion draws the surface unwrapped: each point at its
+    // texel, so the fragment stage lights the texture's texels.
+    gl_Position = vec4(in_uv * 2.0 - 1.0, 0.0, 1.0);
+#else
     gl_Position = u_view_proj * world;
+#endif
 }

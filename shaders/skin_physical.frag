@@ -5,6 +5,10 @@
 //   PASS_IRRADIANCE   screen-space scattering's first pass: the irradiance
 //                     E into rgb, the view depth in mm into alpha (a float
 //                     target), for the blur (sss_blur.frag) to spread
+//   PASS_UV_IRRADIANCE  texture-space diffusion's first pass, drawn in UV
+//                     space (skin.vert with UV_SPACE): E into rgb, 1 into
+//                     alpha where the head covers the texel, for the UV
+//                     blur (uv_blur.frag) to spread
 //   otherwise         the shaded head, with D[E] from
 //     DIFFUSE_LOCAL          E itself: no diffusion (the corrected model's
 //                            diffuse, without the paper's jitter)
@@ -12,24 +16,29 @@
 //     DIFFUSE_SCREEN         the blurred irradiance under this pixel,
 //                            u_irradiance (the blur's output)
 //     DIFFUSE_TEXTURE        a diffused irradiance map in UV space,
-//                            u_irradiance (the CPU reference, src/shading/diffusion.rs)
+//                            u_irradiance (texture-space diffusion's, or
+//                            the CPU reference's, src/shading/diffusion.rs)
 //   OUTPUT_LINEAR     linear colour for the HDR target; otherwise clamped
-//                     and sRGB-encoded for an 8-bit target, as the paper's
-//                     LDR output.
+//                     and sRGB-encoded for an 8-bit target.
 //
 // Inputs from skin.vert, tangent space: v_light_ts, v_view_ts (unnormalised);
-// v_curvature in 1/mm (src/assets/mesh/curvature.rs).
+// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm.
 
-uniform sampler2D u_dermal;
-uniform sampler2D u_epidermal;
-uniform sampler2D u_subdermal;
+uniform sampler2D u_albedo;     // the three layers' blend, linear, stored as
+                                // sqrt (src/shading/bake.rs albedo())
 uniform sampler2D u_normal_map;
 uniform sampler2D u_noise;
-uniform sampler2D u_thickness;  // R: thickness, 1.0 = THICKNESS_MM_AT_ONE;
-                                // or the light's depth map (depth_map_on())
+uniform sampler2D u_thickness;  // R: thickness, 1.0 = THICKNESS_MM_AT_ONE
 uniform sampler2D u_lut;        // Penner's table (src/shading/preintegrated.rs)
 uniform sampler2D u_irradiance; // blurred irradiance: screen or UV space
+uniform sampler2D u_depth_map;  // R: mm from the light to the first surface,
+                                // 0 where none (src/scene/shadow.rs)
 uniform vec4 u_viewport;        // xy: 1 / the target's size in pixels
+uniform vec4 u_local;           // rgb: the share of D[E] that DIFFUSE_TEXTURE
+                                // takes from this pixel's own E: the
+                                // profile's Gaussians narrower than the
+                                // diffusion map's texels (texture-space
+                                // diffusion); 0 for a complete map
 uniform mat4 u_light_view_proj; // the depth map's projection (src/scene/shadow.rs)
 uniform vec3 u_light_pos;       // mm, as in skin.vert
 
@@ -42,10 +51,10 @@ IN vec3 v_world;
 #ifdef DIFFUSE_PREINTEGRATED
 // Penner and Borshukov 2011, "Pre-Integrated Skin Shading" (GPU Pro 2): the
 // diffuse falloff of a ring of radius 1/curvature lit at N.L, integrated
-// over the skin's profile at start-up (src/shading/preintegrated.rs, which has the
-// table's layout). The table holds sqrt of the value (the shadows need the
-// precision), so it is squared here. Its first and last texel centres are
-// N.L = -1 and 1, curvature 0 and PREINTEGRATED_KAPPA_MAX (1/mm).
+// over the skin's profile at build time (src/shading/preintegrated.rs, which
+// has the table's layout). The table holds sqrt of the value (the shadows
+// need the precision), so it is squared here. Its first and last texel
+// centres are N.L = -1 and 1, curvature 0 and PREINTEGRATED_KAPPA_MAX (1/mm).
 vec3 preintegrated(float NoL, float curvature) {
     vec2 t = vec2(clamp(NoL, -1.0, 1.0) * 0.5 + 0.5,
                   clamp(curvature / PREINTEGRATED_KAPPA_MAX, 0.0, 1.0));
@@ -55,52 +64,90 @@ vec3 preintegrated(float NoL, float curvature) {
 }
 #endif
 
+// Where this point falls in the light's depth map (uv) and how far it is
+// from the light (z, mm).
+vec3 in_depth_map() {
+    vec4 p = u_light_view_proj * vec4(v_world, 1.0);
+    return vec3(p.xy / p.w * 0.5 + 0.5, distance(u_light_pos, v_world));
+}
+
 // The tissue the light crossed to reach this point, mm: from the head's
 // thickness map, or (depth_map_on(), a head without one) from the light's
 // depth map: this point's distance to the light less the distance to the
 // first surface the light meets on its way (Jimenez et al. 2010, sec. 3).
+// A texel where the light met no surface transmits nothing.
 float thickness_mm() {
     if (depth_map_on()) {
-        vec4 p = u_light_view_proj * vec4(v_world, 1.0);
-        vec2 at = p.xy / p.w * 0.5 + 0.5;
-        float first = texture2D(u_thickness, at).r;
-        return max(distance(u_light_pos, v_world) - first - DEPTH_MAP_BIAS_MM, 0.0);
+        vec3 p = in_depth_map();
+        float first = texture2D(u_depth_map, p.xy).r;
+        return first > 0.0 ? max(p.z - first - DEPTH_MAP_BIAS_MM, 0.0) : NO_TISSUE_MM;
     }
     return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
 }
 
+// How much of the light reaches this point: percentage-closer filtering
+// (Reeves, Salesin and Cook 1987, "Rendering Antialiased Shadows with Depth
+// Maps") of the light's depth map over the 2 x 2 texels around it, each lit
+// where its first surface is not nearer the light than this point, less the
+// bias (skin_physical.glsl shadow_bias_mm), blended bilinearly.
+float light_visibility(float NgoL) {
+    if (!shadows_on() || NgoL <= 0.0) {
+        // Facing away the surface shades itself; the lobes are 0 there.
+        return 1.0;
+    }
+    vec3 p = in_depth_map();
+    float z = p.z - shadow_bias_mm(NgoL);
+    vec2 texel = p.xy * DEPTH_MAP_SIZE - 0.5;
+    vec2 base = floor(texel);
+    vec2 f = texel - base;
+    vec2 at = (base + 0.5) / DEPTH_MAP_SIZE;
+    vec2 step = vec2(1.0 / DEPTH_MAP_SIZE, 0.0);
+    float s00 = lit(texture2D(u_depth_map, at).r, z);
+    float s10 = lit(texture2D(u_depth_map, at + step.xy).r, z);
+    float s01 = lit(texture2D(u_depth_map, at + step.yx).r, z);
+    float s11 = lit(texture2D(u_depth_map, at + step.xx).r, z);
+    return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
+}
+
+// The normal-mapped normal, and L from the interpolated light vector.
+vec3 surface_normal() {
+    return normalize_or(texture2D(u_normal_map, v_uv).xyz * 2.0 - 1.0, vec3(0.0, 0.0, 1.0));
+}
+
 void main() {
-    vec3 N = normalize_or(texture2D(u_normal_map, v_uv).xyz * 2.0 - 1.0,
-                          vec3(0.0, 0.0, 1.0));
+    vec3 N = surface_normal();
     vec3 L = normalize_or(v_light_ts, N);
     float NoL = dot(N, L);
+    // The geometric normal is z in tangent space.
+    float NgoL = normalize_or(v_light_ts, vec3(0.0, 0.0, 1.0)).z;
+    float visible = light_visibility(NgoL);
 
-#ifdef PASS_IRRADIANCE
+#if defined(PASS_IRRADIANCE)
     // gl_FragCoord.w is 1 / clip w, and clip w is the view depth.
-    FRAG_COLOR = vec4(u_terms.y * skin_irradiance(NoL), 1.0 / gl_FragCoord.w);
+    FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(NoL), 1.0 / gl_FragCoord.w);
+#elif defined(PASS_UV_IRRADIANCE)
+    FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(NoL), 1.0);
 #else
     vec3 V = normalize_or(v_view_ts, N);
-    vec3 A = skin_layers(srgb_to_linear(texture2D(u_dermal, v_uv).rgb),
-                        srgb_to_linear(texture2D(u_epidermal, v_uv).rgb),
-                        srgb_to_linear(texture2D(u_subdermal, v_uv).rgb));
+    vec3 A = texture2D(u_albedo, v_uv).rgb;
+    A *= A;
     float Cnoise = mix(NOISE_MEAN, texture2D(u_noise, v_uv * NOISE_TILING).w, u_terms.w);
 
 #if defined(DIFFUSE_PREINTEGRATED)
-    vec3 DE = u_terms.y * preintegrated(NoL, v_curvature);
+    vec3 DE = u_terms.y * visible * preintegrated(NoL, v_curvature);
 #elif defined(DIFFUSE_SCREEN)
     vec3 DE = texture2D(u_irradiance, gl_FragCoord.xy * u_viewport.xy).rgb;
 #elif defined(DIFFUSE_TEXTURE)
-    vec3 DE = u_terms.y * texture2D(u_irradiance, v_uv).rgb;
+    vec3 DE = u_terms.y * (texture2D(u_irradiance, v_uv).rgb
+                           + u_local.rgb * visible * skin_irradiance(NoL));
 #else
-    vec3 DE = u_terms.y * skin_irradiance(NoL);
+    vec3 DE = u_terms.y * visible * skin_irradiance(NoL);
 #endif
-    // The geometric normal is z in tangent space.
-    float NgoL = normalize_or(v_light_ts, vec3(0.0, 0.0, 1.0)).z;
-    float d_mm = thickness_mm();
-    vec3 through = translucency_on() ? skin_translucency(NgoL, d_mm, depth_map_on()) : vec3(0.0);
+    vec3 through = translucency_on() ? skin_translucency(NgoL, thickness_mm(), depth_map_on())
+                                     : vec3(0.0);
 
     vec3 c = A * (1.0 - F_AVG) * (u_terms.x * u_ambient.rgb + DE + u_terms.y * through)
-           + u_terms.z * skin_specular(N, L, V, Cnoise);
+           + u_terms.z * visible * skin_specular(N, L, V, Cnoise);
 #ifdef OUTPUT_LINEAR
     FRAG_COLOR = vec4(c, 1.0);
 #else

@@ -22,8 +22,8 @@
 //   u_ambient       ambient light, linear, [0, 1]
 //   u_specular_power  the paper's Phong exponent; Blinn-Phong uses 4x it
 //   u_terms         1 keeps, 0 removes: (ambient, diffuse, specular, noise)
-//   u_options       read through translucency_on(), kelemen_on() and
-//                   depth_map_on() below; each lane 1 or 0
+//   u_options       read through translucency_on(), kelemen_on(),
+//                   depth_map_on() and shadows_on() below; each lane 1 or 0
 
 uniform vec4 u_ambient;
 uniform vec4 u_light_color;
@@ -33,10 +33,12 @@ uniform vec4 u_options;
 
 // u_options' lanes (src/gpu/programs/physical.rs Options): light through thin
 // parts; Kelemen's lobe instead of Blinn-Phong; the tissue's thickness from
-// the light's depth map instead of the head's thickness map.
+// the light's depth map instead of the head's thickness map; shadows from the
+// light's depth map.
 bool translucency_on() { return u_options.x > 0.5; }
 bool kelemen_on() { return u_options.y > 0.5; }
 bool depth_map_on() { return u_options.z > 0.5; }
+bool shadows_on() { return u_options.w > 0.5; }
 
 // d'Eon and Luebke's skin specular (GPU Gems 3, ch. 14, section 14.3):
 // roughness m = 0.3 and intensity rho_s = 0.18, their values for a whole
@@ -44,7 +46,8 @@ bool depth_map_on() { return u_options.z > 0.5; }
 const float KELEMEN_ROUGHNESS = 0.3;
 const float KELEMEN_RHO_S = 0.18;
 // Jimenez et al. 2010: the transmitted light wraps 0.3 past the terminator
-// (E = max(0.3 + dot(-N, L), 0)), so back light reaches rims it grazes.
+// (E = saturate(0.3 + dot(-N, L)), as their shader clamps it to [0, 1]), so
+// back light reaches rims it grazes.
 const float TRANSLUCENCY_WRAP = 0.3;
 // With the light's depth map: the range of -N.L over which the term fades
 // in past the terminator, and the depth difference (mm) below which tissue
@@ -52,6 +55,29 @@ const float TRANSLUCENCY_WRAP = 0.3;
 // ear is 2-5 mm thick, so a larger bias would turn its red white).
 const vec2 DEPTH_MAP_FADE = vec2(0.25, 0.6);
 const float DEPTH_MAP_BIAS_MM = 0.5;
+// The thickness where the light met no surface: far past what transmits.
+const float NO_TISSUE_MM = 1.0e4;
+
+// The shadow test's bias, mm, so that the head does not shadow itself in
+// acne: the fp16 distances step 0.25-0.5 mm at 300-600 mm and a depth-map
+// texel spans about 0.5-1 mm (DEPTH_MAP_SIZE over the head's bounding
+// sphere), so a surface lit at N.L (NgoL, geometric) can read up to a texel
+// times tan(angle) nearer than itself. The slope term is capped where the
+// light grazes, so that a real occluder close behind still shadows.
+const float SHADOW_BIAS_MM = 1.0;
+const float SHADOW_SLOPE_MM = 1.0;
+const float SHADOW_SLOPE_MAX = 8.0;
+float shadow_bias_mm(float NgoL) {
+    float c = clamp(NgoL, 1e-3, 1.0);
+    float tan_angle = sqrt(1.0 - c * c) / c;
+    return SHADOW_BIAS_MM + SHADOW_SLOPE_MM * min(tan_angle, SHADOW_SLOPE_MAX);
+}
+
+// One texel of the percentage-closer test: lit where the light met no
+// surface (first = 0) or where the first surface is not nearer than z.
+float lit(float first, float z) {
+    return (first <= 0.0 || z <= first) ? 1.0 : 0.0;
+}
 
 // The irradiance that enters the skin: Lambert through Schlick's
 // transmission (1 - F(N.L)), as the corrected model.
@@ -60,14 +86,20 @@ vec3 skin_irradiance(float NoL) {
     return u_light_color.rgb * (mu * (1.0 - F_Schlick(mu)));
 }
 
+// Below this e^-x is 0 in f32 (e^-87 = 1.6e-38, the smallest normal float).
+const float EXP_UNDERFLOW = 87.0;
+
 // Beckmann 1963's distribution, as d'Eon and Luebke's PHBeckmann: evaluated
 // here rather than looked up (their 2007 texture saved an exp and a divide;
-// on this sample's renderers a fetch costs more than both). 0 where N.H <= 0.
+// on this sample's renderers a fetch costs more than both). 0 where the
+// exponential underflows, N.H^2 < 1 / (1 + EXP_UNDERFLOW m^2): there tan^2 /
+// m^2 passes EXP_UNDERFLOW, and as N.H^2 flushes to 0 the quotient would be
+// 0 / 0.
 float D_Beckmann(float NoH, float m) {
-    if (NoH <= 0.0) {
+    float c2 = NoH * NoH;
+    if (NoH <= 0.0 || c2 * (1.0 + EXP_UNDERFLOW * m * m) < 1.0) {
         return 0.0;
     }
-    float c2 = NoH * NoH;
     float tan2 = (1.0 - c2) / c2;
     return exp(-tan2 / (m * m)) / (m * m * c2 * c2);
 }
@@ -100,11 +132,13 @@ vec3 skin_specular(vec3 N, vec3 L, vec3 V, float Cnoise) {
 }
 
 // d'Eon and Luebke's six-Gaussian profile as transmittance through d mm,
-// T(d) = sum w_i exp(-d^2 / v_i): PROFILE_W0..5 (per-channel weights) and
-// PROFILE_V0..5 (variances, mm^2) are #defines written from src/shading/profile.rs,
-// so the GPU and the CPU share one table. Red reaches farthest.
+// T(d) = sum w_i exp(-d^2 / 2 v_i), after Jimenez et al. 2010 with the
+// profile's own variance convention (src/shading/profile.rs transmittance()
+// says why): PROFILE_W0..5 (per-channel weights) and PROFILE_V0..5
+// (variances, mm^2) are #defines written from src/shading/profile.rs, so the
+// GPU and the CPU share one table. Red reaches farthest.
 vec3 transmittance(float d) {
-    float d2 = d * d;
+    float d2 = 0.5 * d * d;
     return PROFILE_W0 * exp(-d2 / PROFILE_V0) + PROFILE_W1 * exp(-d2 / PROFILE_V1)
          + PROFILE_W2 * exp(-d2 / PROFILE_V2) + PROFILE_W3 * exp(-d2 / PROFILE_V3)
          + PROFILE_W4 * exp(-d2 / PROFILE_V4) + PROFILE_W5 * exp(-d2 / PROFILE_V5);
@@ -123,6 +157,6 @@ vec3 transmittance(float d) {
 //         Perry-Smith scan: streaks gone, back-lit ears still lit).
 vec3 skin_translucency(float NgoL, float d_mm, bool depth_map) {
     float wrap = depth_map ? smoothstep(DEPTH_MAP_FADE.x, DEPTH_MAP_FADE.y, -NgoL)
-                           : max(TRANSLUCENCY_WRAP - NgoL, 0.0);
+                           : clamp(TRANSLUCENCY_WRAP - NgoL, 0.0, 1.0);
     return u_light_color.rgb * transmittance(d_mm) * wrap;
 }

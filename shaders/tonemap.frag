@@ -9,7 +9,9 @@
 //               aces_fitted() is the CPU mirror). Without it the exposed
 //               colour is clamped to [0, 1] (the LDR path of the blur).
 //
-// Parameters: u_exposure.x, a factor on linear colour (2^EV), > 0.
+// Parameters: u_exposure.x, a factor on linear colour (2^EV), > 0;
+// u_exposure.y, the display encoding: pow(c, 1 / y) where y > 0 (the paper
+// model's own pow 1/2.2), exact sRGB where 0 (every other model).
 
 uniform sampler2D u_hdr;
 uniform vec4 u_exposure;
@@ -41,5 +43,6 @@ void main() {
 #else
     c = clamp(c, 0.0, 1.0);
 #endif
-    FRAG_COLOR = vec4(linear_to_srgb(c), 1.0);
+    vec3 encoded = u_exposure.y > 0.0 ? pow(c, vec3(1.0 / u_exposure.y)) : linear_to_srgb(c);
+    FRAG_COLOR = vec4(encoded, 1.0);
 }

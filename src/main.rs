@@ -131,7 +131,14 @@ mod web {
     use skin_sample::app::cli::Options;
 
     /// Query keys that are options without a value (`?still` or `?still=1`).
-    const FLAGS: [&str; 5] = ["still", "no-hud", "vsync", "hdr", "no-translucency"];
+    const FLAGS: [&str; 6] = [
+        "still",
+        "no-hud",
+        "vsync",
+        "hdr",
+        "no-translucency",
+        "exact",
+    ];
     /// The web-only option: `--webgl 1|2` (`?webgl=1`) forces a WebGL
     /// version; without it the page takes WebGL2 where the browser has it.
     const WEBGL_OPTION: &str = "--webgl";

@@ -293,7 +293,7 @@ fn sss_does_not_bleed_or_darken_silhouettes() {
             // Measured: at most 9-25 LSB darker in one channel (25: the nose
             // pose, on the lit rim of the ear, which shares light with the
             // skin behind it, within the blur's 8 mm depth threshold);
-            // 2.6-3.2 LSB of luma at the outline. A blur that took the background's zero
+            // 1.8-2.8 LSB of luma at the outline. A blur that took the background's zero
             // irradiance would halve the outline (60+ LSB).
             const MAX_DARKER_LSB: u8 = 32;
             const MAX_OUTLINE_DARKER_LSB: f64 = 6.0;
@@ -311,7 +311,13 @@ fn sss_does_not_bleed_or_darken_silhouettes() {
                 if darker > worst.0 {
                     worst = (darker, i);
                 }
-                if !interior[i] {
+                // The outline is the head's edge against the background;
+                // where the frame cuts the head (its border rows) the
+                // blur's taps are clamped, and a shadow's softened edge
+                // may cross there.
+                let (x, y) = (i % pi.w, i / pi.w);
+                let border = x == 0 || y == 0 || x + 1 == pi.w || y + 1 == pi.h;
+                if !interior[i] && !border {
                     let d = luma(pi.px[i]) - luma(sss.px[i]);
                     if d > worst_outline.0 {
                         worst_outline = (d, i);
@@ -497,6 +503,50 @@ fn hdr_tone_maps_the_head_and_rolls_off() {
         );
     }
     assert!(problems.is_empty(), "{}", problems.join("\n"));
+}
+
+/// With HDR on and the curve a clamp, each model keeps its own display
+/// encoding: the paper's pow 1/2.2, exact sRGB for the others. The HDR
+/// picture then matches the LDR one but for the float target's rounding.
+#[test]
+fn hdr_keeps_each_models_encoding() {
+    if !display_or_skip("hdr_keeps_each_models_encoding") {
+        return;
+    }
+    let dir = temp_dir("beyond-hdr-encoding");
+    // Measured (llvmpipe, 320x240): at most 1 LSB on any interior head pixel,
+    // the half-float target's rounding; the paper's look encoded by exact
+    // sRGB instead moved its dark tones by 3 LSB.
+    const MAX_DIFF_LSB: u8 = 1;
+    for model in ["paper", "corrected"] {
+        // Diffuse only: the terminator's dark tones, where the encodings
+        // part most.
+        let base = [
+            "--camera", CAMERA, "--light", LIGHT, "--model", model, "--terms", "d",
+        ];
+        let ldr = shot(&dir, &format!("{model}_ldr"), &base);
+        let hdr = shot(
+            &dir,
+            &format!("{model}_hdr_clamp"),
+            &with(&base, &["--hdr", "--tone-map", "clamp"]),
+        );
+        let head = ldr.interior();
+        let worst = (0..head.len())
+            .filter(|&i| head[i])
+            .max_by_key(|&i| max_channel_diff(ldr.px[i], hdr.px[i]))
+            .expect("the head is on screen");
+        let d = max_channel_diff(ldr.px[worst], hdr.px[worst]);
+        eprintln!("{model}: LDR against HDR + clamp: at most {d} LSB");
+        assert!(
+            d <= MAX_DIFF_LSB,
+            "{model}: HDR + clamp differs from LDR by {d} LSB at ({}, {}): {:?} against {:?}; {}",
+            worst % ldr.w,
+            worst / ldr.w,
+            hdr.px[worst],
+            ldr.px[worst],
+            hdr.path.display()
+        );
+    }
 }
 
 /// The diffusion techniques at the render test's fixed view, against

@@ -62,3 +62,55 @@ fn shortcuts_stay_within_their_claimed_error() {
         assert!((a - b).abs() < 0.05, "{compiled} {a} vs {uniform} {b}");
     }
 }
+
+/// The app draws the paper's look through the fast path by default and says
+/// so in the `--frames` summary; `--exact` and a term switched off run the
+/// exact shader; the two images agree within the fast path's claim.
+#[test]
+fn the_app_runs_the_fast_paper_path_unless_asked_or_unable() {
+    if !display_or_skip("the_app_runs_the_fast_paper_path_unless_asked_or_unable") {
+        return;
+    }
+    // The bench's claim for `fast` (src/tools/bench/variants.rs).
+    const MAX_RMSE_LSB: f64 = 1.0;
+    let dir = temp_dir("paper-path");
+    let shot = |name: &str, extra: &[&str]| {
+        let out = dir.join(format!("{name}.png"));
+        let mut args = vec![
+            "--frames",
+            "2",
+            "--still",
+            "--size",
+            "320x240",
+            "--screenshot",
+            out.to_str().unwrap(),
+        ];
+        args.extend_from_slice(extra);
+        let o = run_sample(&args);
+        assert!(
+            o.status.success(),
+            "{name}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let summary = String::from_utf8_lossy(&o.stdout).to_string();
+        let path = skin_sample::util::json::parse(summary.trim().as_bytes())
+            .ok()
+            .and_then(|j| j.get("paper_path")?.as_str().map(str::to_string))
+            .unwrap_or_else(|| panic!("{name}: no paper_path in {summary}"));
+        (path, image::open(&out).unwrap().to_rgba8().into_raw())
+    };
+    let (fast_path, fast) = shot("default", &[]);
+    let (exact_path, exact) = shot("exact", &["--exact"]);
+    let (term_path, _) = shot("no_noise", &["--terms", "ads"]);
+    assert_eq!(fast_path, "fast");
+    assert_eq!(exact_path, "exact");
+    assert_eq!(term_path, "exact", "the bake holds only with every term on");
+    let head = skin_sample::util::compare::not_background(
+        &exact,
+        skin_sample::scene::background_rgb8(),
+        1,
+    );
+    let rmse = skin_sample::util::compare::Diff::of(&fast, &exact, 4, Some(&head)).rmse();
+    eprintln!("fast against exact at the still pose: {rmse:.3} LSB RMSE over the head");
+    assert!(rmse <= MAX_RMSE_LSB, "{rmse} LSB");
+}

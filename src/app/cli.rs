@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use crate::assets::load::HeadFiles;
 use crate::shading::glsl::Dialect;
-use crate::shading::technique::{self, Diffusion, Look, Specular, Technique};
+use crate::shading::technique::{self, Diffusion, Look, Shadows, Specular, Technique};
 use crate::shading::{Model, Terms};
 use crate::util::args::Args;
 
@@ -25,12 +25,18 @@ usage: skin-sample [OPTIONS]
   --epidermal FILE       a painted epidermal layer (default: derived)
   --subdermal FILE       a painted sub-dermal layer (default: derived)
   --thickness FILE       its thickness map (R, 255 = 40 mm) for translucency
-  --model NAME           paper | corrected | preintegrated | sss (default
-                         paper); the last two diffuse the light under the
-                         skin (docs/MODEL.md, \"Beyond the paper\")
+  --model NAME           paper | corrected | preintegrated | sss | tsd
+                         (default paper); the last three diffuse the light
+                         under the skin (docs/MODEL.md, \"Beyond the paper\")
+  --exact                the paper's look through its exact shader (default:
+                         the fast path, layers baked at load, within 1 LSB)
   --specular NAME        blinn | kelemen: the lobe of preintegrated and sss
   --no-translucency      no light through ears and nostrils
+  --shadows WHERE        off | diffusion | always: the light's shadows in
+                         the looks that diffuse (default), also in
+                         corrected, or nowhere
   --hdr                  render into a float target, tone map (ACES) last
+  --tone-map CURVE       with --hdr: aces (default) or clamp to [0, 1]
   --exposure EV          with --hdr: stops of exposure (default 0)
   --light-intensity X    light colour times X (default 1; HDR lets it pass 1)
   --sss-samples N        the sss blur's taps: 11, 17 or 25 (default 17)
@@ -151,7 +157,25 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
                 }
             }
             "--no-translucency" => o.technique.translucency = false,
+            "--shadows" => {
+                let v = a.value(name)?;
+                o.technique.shadows = Shadows::parse(&v).ok_or_else(|| {
+                    a.error(
+                        name,
+                        format!("expected one of {}, got '{v}'", Shadows::NAMES),
+                    )
+                })?;
+            }
             "--hdr" => o.technique.hdr = true,
+            "--exact" => o.technique.exact = true,
+            "--tone-map" => {
+                let v = a.value(name)?;
+                o.technique.aces = match v.as_str() {
+                    "aces" => true,
+                    "clamp" => false,
+                    _ => return Err(a.error(name, format!("expected aces or clamp, got '{v}'"))),
+                };
+            }
             "--exposure" => {
                 let r = technique::EXPOSURE_RANGE_EV as f64;
                 o.technique.exposure_ev = a.number(name, -r, r)? as f32;

@@ -38,6 +38,9 @@ pub struct SceneState {
     pub technique: Technique,
     pub terms: Terms,
     pub hud: bool,
+    /// The HUD's full panel (every key and setting) instead of its compact
+    /// corner (look, frame time, fps).
+    pub hud_keys: bool,
 }
 
 impl SceneState {
@@ -54,6 +57,7 @@ impl SceneState {
             technique: Technique::default(),
             terms,
             hud,
+            hud_keys: false,
         }
     }
 }
@@ -68,10 +72,14 @@ pub enum Action {
     ToggleDiffuse,
     ToggleSpecular,
     ToggleNoise,
-    ToggleHud,
+    /// H: compact, then the full panel, then hidden.
+    CycleHud,
+    /// F1 and ?: the full panel on or off.
+    ToggleKeyList,
     ToggleTranslucency,
     ToggleSpecularLobe,
     ToggleHdr,
+    TogglePaperPath,
     Exposure(i8),
     LightIntensity(i8),
     NextSssSamples,
@@ -151,10 +159,12 @@ fn action_for(key: KeyCode) -> Option<Action> {
         Key2 => Action::ToggleDiffuse,
         Key3 => Action::ToggleSpecular,
         Key4 => Action::ToggleNoise,
-        H | F1 => Action::ToggleHud,
+        H => Action::CycleHud,
+        F1 | Slash => Action::ToggleKeyList,
         T => Action::ToggleTranslucency,
         P => Action::ToggleSpecularLobe,
         X => Action::ToggleHdr,
+        E => Action::TogglePaperPath,
         LeftBracket => Action::Exposure(-1),
         RightBracket => Action::Exposure(1),
         Comma => Action::LightIntensity(-1),
@@ -359,7 +369,14 @@ impl Controls {
                 Action::ToggleDiffuse => s.terms.diffuse = !s.terms.diffuse,
                 Action::ToggleSpecular => s.terms.specular = !s.terms.specular,
                 Action::ToggleNoise => s.terms.noise = !s.terms.noise,
-                Action::ToggleHud => s.hud = !s.hud,
+                Action::CycleHud => {
+                    (s.hud, s.hud_keys) = match (s.hud, s.hud_keys) {
+                        (true, false) => (true, true),
+                        (true, true) => (false, false),
+                        (false, _) => (true, false),
+                    }
+                }
+                Action::ToggleKeyList => (s.hud, s.hud_keys) = (true, !(s.hud && s.hud_keys)),
                 Action::ToggleTranslucency => s.technique.translucency = !s.technique.translucency,
                 Action::ToggleSpecularLobe => {
                     s.technique.specular = match s.technique.specular {
@@ -368,6 +385,7 @@ impl Controls {
                     }
                 }
                 Action::ToggleHdr => s.technique.hdr = !s.technique.hdr,
+                Action::TogglePaperPath => s.technique.exact = !s.technique.exact,
                 Action::Exposure(steps) => s.technique.step_exposure(steps as f32),
                 Action::LightIntensity(steps) => s.technique.step_intensity(steps as f32),
                 Action::NextSssSamples => s.technique.next_sss_samples(),
@@ -464,18 +482,25 @@ mod tests {
     fn toggles_and_reset() {
         let mut s = scene();
         let mut c = Controls::default();
-        for k in [
-            KeyCode::Key1,
-            KeyCode::Key2,
-            KeyCode::Key3,
-            KeyCode::Key4,
-            KeyCode::H,
-        ] {
+        for k in [KeyCode::Key1, KeyCode::Key2, KeyCode::Key3, KeyCode::Key4] {
             c.key_down(k, no_mods(), false);
         }
         c.apply(&mut s, 0.0, 720.0);
         assert_eq!(s.terms.as_vec4(), [0.0; 4]);
-        assert!(!s.hud);
+        // H: compact, full, hidden, compact again.
+        assert!(s.hud && !s.hud_keys);
+        for want in [(true, true), (false, false), (true, false)] {
+            c.key_down(KeyCode::H, no_mods(), false);
+            c.apply(&mut s, 0.0, 720.0);
+            assert_eq!((s.hud, s.hud_keys), want);
+        }
+        // F1 (and ?) the key list, from anywhere.
+        c.key_down(KeyCode::F1, no_mods(), false);
+        c.apply(&mut s, 0.0, 720.0);
+        assert_eq!((s.hud, s.hud_keys), (true, true));
+        c.key_down(KeyCode::Slash, no_mods(), false);
+        c.apply(&mut s, 0.0, 720.0);
+        assert_eq!((s.hud, s.hud_keys), (true, false));
         s.camera.orbit(1.0, 1.0);
         c.key_down(KeyCode::R, no_mods(), false);
         c.apply(&mut s, 0.0, 720.0);

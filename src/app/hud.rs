@@ -9,10 +9,30 @@ use crate::app::controls::SceneState;
 use crate::app::font;
 use crate::app::stats::FrameStats;
 
-/// Text scale: each font pixel is drawn as this many screen pixels.
-pub const TEXT_SCALE: f32 = 2.0;
-pub const MARGIN_PX: f32 = 10.0;
-pub const GRAPH_HEIGHT_PX: f32 = 70.0;
+/// Text scale: each font pixel is drawn as this many screen pixels; 1 in
+/// a window smaller than [`LARGE_WINDOW_PX`] either way, so that the
+/// compact panel stays in its corner of a small window.
+pub fn text_scale(width: f32, height: f32) -> f32 {
+    let (w, h) = LARGE_WINDOW_PX;
+    if width >= w && height >= h {
+        2.0
+    } else {
+        1.0
+    }
+}
+pub const LARGE_WINDOW_PX: (f32, f32) = (1000.0, 600.0);
+/// Around the panel's text and graph, and between them, in font pixels.
+pub const MARGIN: f32 = 4.0;
+/// The compact panel (the default): two lines of at most this many
+/// characters (look; frame time and fps), the graph under them.
+pub const COMPACT_COLUMNS: usize = 24;
+pub const COMPACT_LINES: usize = 2;
+/// The full panel (H, F1, ?): every key and setting.
+pub const FULL_COLUMNS: usize = 62;
+pub const FULL_LINES: usize = 7;
+/// The graph's height, in font pixels, in each panel.
+pub const COMPACT_GRAPH_H: f32 = 16.0;
+pub const FULL_GRAPH_H: f32 = 35.0;
 /// The graph's top is the slowest frame interval in the history, rounded
 /// up to a multiple of GRAPH_STEP_MS and at least GRAPH_MIN_TOP_MS, so a
 /// fast GPU's 2 ms and llvmpipe's 80 ms frames both fill it.
@@ -20,6 +40,21 @@ pub const GRAPH_MIN_TOP_MS: f64 = 20.0;
 pub const GRAPH_STEP_MS: f64 = 10.0;
 /// Quads the HUD may draw: three bars per graph column plus text.
 pub const MAX_QUADS: usize = crate::app::stats::HISTORY_LEN * 3 + 1024;
+
+/// The HUD panel's rectangle in a `width` x `height` window: x, y (from
+/// the top left), width, height in pixels. Everything the HUD draws is
+/// inside it, so a head outside it is never covered (tests/render.rs).
+pub fn panel_rect(keys: bool, width: f32, height: f32) -> [f32; 4] {
+    let k = text_scale(width, height);
+    let (columns, lines, graph) = if keys {
+        (FULL_COLUMNS, FULL_LINES, FULL_GRAPH_H)
+    } else {
+        (COMPACT_COLUMNS, COMPACT_LINES, COMPACT_GRAPH_H)
+    };
+    let w = columns as f32 * font::CELL_W as f32 + 2.0 * MARGIN;
+    let h = lines as f32 * font::CELL_H as f32 + graph + 3.0 * MARGIN;
+    [0.0, 0.0, w * k, h * k]
+}
 
 const WHITE: [f32; 4] = [1.0, 1.0, 1.0, 1.0];
 const PANEL: [f32; 4] = [0.0, 0.0, 0.0, 0.55];
@@ -52,6 +87,8 @@ pub struct HudInfo<'a> {
     /// (src/shading/technique.rs effective()).
     pub look: crate::shading::technique::Look,
     pub technique: crate::shading::technique::Technique,
+    /// The paper's path that runs, where the look is the paper's.
+    pub paper_path: Option<crate::shading::technique::PaperPath>,
 }
 
 pub struct HudLayout {
@@ -104,48 +141,81 @@ impl HudLayout {
         self.quad(x, y, w, h, font::SOLID_CELL, color);
     }
 
-    /// Draws self.text from (x, y), one line per '\n'; returns the height.
-    fn text_block(&mut self, x: f32, y: f32) -> f32 {
-        let (cw, ch) = (
-            font::CELL_W as f32 * TEXT_SCALE,
-            font::CELL_H as f32 * TEXT_SCALE,
-        );
-        let (gw, gh) = (
-            font::GLYPH_W as f32 * TEXT_SCALE,
-            font::GLYPH_H as f32 * TEXT_SCALE,
-        );
+    /// Draws self.text from (x, y) at `scale`, one line per '\n', each cut
+    /// at `columns` characters.
+    fn text_block(&mut self, x: f32, y: f32, scale: f32, columns: usize) {
+        let (cw, ch) = (font::CELL_W as f32 * scale, font::CELL_H as f32 * scale);
+        let (gw, gh) = (font::GLYPH_W as f32 * scale, font::GLYPH_H as f32 * scale);
         let text = std::mem::take(&mut self.text);
-        let (mut cx, mut cy) = (x, y);
-        for c in text.chars() {
-            if c == '\n' {
-                cx = x;
-                cy += ch;
-                continue;
+        for (row, line) in text.split('\n').enumerate() {
+            let cy = y + row as f32 * ch;
+            for (col, c) in line.chars().take(columns).enumerate() {
+                let cell = font::cell_of(c);
+                if cell != font::cell_of(' ') {
+                    self.quad(x + col as f32 * cw, cy, gw, gh, cell, WHITE);
+                }
             }
-            let cell = font::cell_of(c);
-            if cell != font::cell_of(' ') {
-                self.quad(cx, cy, gw, gh, cell, WHITE);
-            }
-            cx += cw;
         }
         self.text = text;
-        cy + ch - y
     }
 
-    /// Lays out the HUD for this frame.
-    pub fn build(&mut self, scene: &SceneState, stats: &FrameStats, info: &HudInfo) {
+    /// Lays out the HUD for this frame in a `width` x `height` window: the
+    /// compact panel, or with `scene.hud_keys` the full one.
+    pub fn build(
+        &mut self,
+        scene: &SceneState,
+        stats: &FrameStats,
+        info: &HudInfo,
+        width: f32,
+        height: f32,
+    ) {
         self.vertices.clear();
         self.text.clear();
         let m = stats.recent_mean();
+        let fps = if m.interval_ms > 0.0 {
+            1000.0 / m.interval_ms
+        } else {
+            0.0
+        };
+        let look = info.look.name();
+        let path = info.paper_path.map_or("", |p| p.name());
+        // Writing into a String never fails.
+        if scene.hud_keys {
+            self.full_text(scene, stats, info, fps);
+        } else {
+            let _ = write!(
+                self.text,
+                "{look} {path}\n{:.1} MS {fps:.0} FPS  H KEYS",
+                m.interval_ms
+            );
+        }
+        let [x, y, w, h] = panel_rect(scene.hud_keys, width, height);
+        let k = text_scale(width, height);
+        let (columns, lines, graph_h) = if scene.hud_keys {
+            (FULL_COLUMNS, FULL_LINES, FULL_GRAPH_H)
+        } else {
+            (COMPACT_COLUMNS, COMPACT_LINES, COMPACT_GRAPH_H)
+        };
+        self.rect(x, y, w, h, PANEL);
+        self.text_block(x + MARGIN * k, y + MARGIN * k, k, columns);
+        let graph_y = y + (2.0 * MARGIN + lines as f32 * font::CELL_H as f32) * k;
+        let graph_w = w - 2.0 * MARGIN * k;
+        self.graph(stats, x + MARGIN * k, graph_y, graph_w, graph_h * k, k);
+    }
+
+    /// The full panel's text: every key and what it set.
+    fn full_text(&mut self, scene: &SceneState, stats: &FrameStats, info: &HudInfo, fps: f64) {
+        let m = stats.recent_mean();
         let on = |b: bool| if b { "ON " } else { "OFF" };
         let t = scene.terms;
-        // Writing into a String never fails.
+        let x = &info.technique;
         let _ = write!(
             self.text,
-            "MODEL {} (M)   {} GLSL {}\n\
-             [1] AMBIENT {}  [2] DIFFUSE {}  [3] SPECULAR {}  [4] NOISE {}\n\
-             FRAME {:6.2} MS  {:6.1} FPS   CPU {:5.2} MS   GPU ",
+            "{} {} (M) [E] PATH   {} GLSL {}\n\
+             [1] AMBIENT {} [2] DIFFUSE {} [3] SPECULAR {} [4] NOISE {}\n\
+             FRAME {:6.2} MS {:6.1} FPS  CPU {:5.2} MS  GPU ",
             info.look.name(),
+            info.paper_path.map_or("", |p| p.name()),
             info.renderer,
             info.glsl,
             on(t.ambient),
@@ -153,11 +223,7 @@ impl HudLayout {
             on(t.specular),
             on(t.noise),
             m.interval_ms,
-            if m.interval_ms > 0.0 {
-                1000.0 / m.interval_ms
-            } else {
-                0.0
-            },
+            fps,
             m.cpu_ms,
         );
         match (info.gpu_timer, m.gpu_ms) {
@@ -169,19 +235,16 @@ impl HudLayout {
         }
         let _ = write!(
             self.text,
-            "\nLIGHT {} (SPACE)  R RESET  H HUD   GRAPH 0-{:.0} MS",
+            "\nLIGHT {} (SPACE)  R RESET  GRAPH 0-{:.0} MS\n\
+             [T] TRANSLUCENT {} [P] {} [G] SSS {}\n\
+             [X] HDR {} EXPOSURE {:+.1} [ ]  LIGHT X{:.2} , .\n\
+             H HIDE  F1 OR ? THIS LIST",
             if scene.light.orbiting {
                 "ORBITING"
             } else {
                 "HELD"
             },
-            graph_top(stats)
-        );
-        let x = &info.technique;
-        let _ = write!(
-            self.text,
-            "\n[T] TRANSLUCENT {} [P] {} [G] SSS {}\n\
-             [X] HDR {} EXPOSURE {:+.1} [ ]  LIGHT X{:.2} , .",
+            graph_top(stats),
             on(x.translucency),
             match x.specular {
                 crate::shading::technique::Specular::BlinnPhong => "BLINN  ",
@@ -192,32 +255,27 @@ impl HudLayout {
             x.exposure_ev,
             x.light_intensity,
         );
-        let lines = 6.0;
-        let panel_w = 64.0 * font::CELL_W as f32 * TEXT_SCALE;
-        let panel_h = lines * font::CELL_H as f32 * TEXT_SCALE + GRAPH_HEIGHT_PX + 3.0 * MARGIN_PX;
-        self.rect(MARGIN_PX * 0.5, MARGIN_PX * 0.5, panel_w, panel_h, PANEL);
-        let text_h = self.text_block(MARGIN_PX, MARGIN_PX);
-        self.graph(stats, MARGIN_PX, MARGIN_PX * 2.0 + text_h);
     }
 
-    /// One column per frame, oldest left: the interval behind, the GPU and
-    /// CPU times in front.
-    fn graph(&mut self, stats: &FrameStats, x: f32, y: f32) {
-        let h = GRAPH_HEIGHT_PX;
+    /// The frame history as columns `scale` pixels wide, newest right, as
+    /// many as fit in `w`: the interval behind, the GPU and CPU times in
+    /// front.
+    fn graph(&mut self, stats: &FrameStats, x: f32, y: f32, w: f32, h: f32, scale: f32) {
         let top = graph_top(stats);
         let bar = |ms: f64| ((ms / top).clamp(0.0, 1.0) as f32) * h;
-        let column_w = 2.0;
-        for k in 0..stats.history_len() {
+        let n = stats.history_len();
+        let fit = ((w / scale) as usize).min(n);
+        for (i, k) in (n - fit..n).enumerate() {
             let t = stats.history_at(k);
-            let cx = x + k as f32 * column_w;
+            let cx = x + i as f32 * scale;
             let hi = bar(t.interval_ms);
-            self.rect(cx, y + h - hi, column_w, hi, INTERVAL_COLOR);
+            self.rect(cx, y + h - hi, scale, hi, INTERVAL_COLOR);
             if let Some(g) = t.gpu_ms {
                 let hg = bar(g);
-                self.rect(cx, y + h - hg, column_w, hg, GPU_COLOR);
+                self.rect(cx, y + h - hg, scale, hg, GPU_COLOR);
             }
             let hc = bar(t.cpu_ms);
-            self.rect(cx, y + h - hc, column_w, hc, CPU_COLOR);
+            self.rect(cx, y + h - hc, scale, hc, CPU_COLOR);
         }
     }
 }

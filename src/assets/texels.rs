@@ -157,6 +157,58 @@ pub fn dilate<const N: usize>(
     }
 }
 
+/// How stretched a UV layout is: for each texel of a `size` x `size` map,
+/// how many millimetres of surface one unit of u and one unit of v span
+/// there (|∂p/∂u| and |∂p/∂v| of the triangle whose texel it is), and
+/// whether a triangle covers the texel's centre. A blur in texture space
+/// divides by these to measure its kernel on the surface. Triangles with no
+/// UV area or a corner that is not finite are skipped.
+pub fn stretch_map(
+    positions: &[[f32; 3]],
+    uvs: &[[f32; 2]],
+    indices: &[u32],
+    size: usize,
+) -> (Vec<[f32; 2]>, Vec<bool>) {
+    let mut stretch = vec![[0.0f32; 2]; size * size];
+    let mut covered = vec![false; size * size];
+    for tri in indices.chunks_exact(3) {
+        let Some(corners) = tri
+            .iter()
+            .map(|&i| Some((positions.get(i as usize)?, uvs.get(i as usize)?)))
+            .collect::<Option<Vec<_>>>()
+        else {
+            continue;
+        };
+        let p = |k: usize| corners[k].0.map(|c| c as f64);
+        let t = |k: usize| corners[k].1.map(|c| c as f64);
+        let e1 = [0, 1, 2].map(|c| p(1)[c] - p(0)[c]);
+        let e2 = [0, 1, 2].map(|c| p(2)[c] - p(0)[c]);
+        let d1 = sub(t(1), t(0));
+        let d2 = sub(t(2), t(0));
+        let det = cross(d1, d2);
+        if det == 0.0 || !det.is_finite() {
+            continue;
+        }
+        // [∂p/∂u ∂p/∂v] = [e1 e2] [d1 d2]^-1.
+        let dp_du = [0, 1, 2].map(|c| (e1[c] * d2[1] - e2[c] * d1[1]) / det);
+        let dp_dv = [0, 1, 2].map(|c| (e2[c] * d1[0] - e1[c] * d2[0]) / det);
+        let length = |v: [f64; 3]| (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+        let s = [length(dp_du) as f32, length(dp_dv) as f32];
+        if !(s[0].is_finite() && s[1].is_finite()) {
+            continue;
+        }
+        let q = [0, 1, 2].map(|k| [t(k)[0] * size as f64, t(k)[1] * size as f64]);
+        for_each_centre(q, 0.0, Some((size, size)), |c| {
+            if c.bary.iter().all(|&b| b >= 0.0) {
+                let i = c.y as usize * size + c.x as usize;
+                stretch[i] = s;
+                covered[i] = true;
+            }
+        });
+    }
+    (stretch, covered)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -197,6 +249,26 @@ mod tests {
                     assert!((c.inside_by - 1.5).abs() < 1e-12, "{c:?}");
                 }
             });
+        }
+    }
+
+    #[test]
+    fn a_square_stretched_twice_along_u_says_so() {
+        // A 20 mm x 10 mm rectangle mapped onto the whole UV square.
+        let p = [
+            [0.0, 0.0, 0.0],
+            [20.0, 0.0, 0.0],
+            [20.0, 10.0, 0.0],
+            [0.0, 10.0, 0.0],
+        ];
+        let t = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]];
+        let (s, covered) = stretch_map(&p, &t, &[0, 1, 2, 0, 2, 3], 8);
+        assert!(covered.iter().all(|&c| c));
+        for v in s {
+            assert!(
+                (v[0] - 20.0).abs() < 1e-4 && (v[1] - 10.0).abs() < 1e-4,
+                "{v:?}"
+            );
         }
     }
 

@@ -31,12 +31,16 @@ use crate::gpu::gl::context::GlInfo;
 use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::marker::Marker;
 use crate::gpu::programs::physical::{self, Pass, Physical};
-use crate::gpu::programs::post::{Axis, Post, Targets};
+use crate::gpu::programs::post::{Axis, Curve, Post, Targets};
 use crate::gpu::programs::skin::{self, Skin};
+use crate::gpu::programs::texture_space::{self, TextureSpace};
 use crate::scene::shadow::{self, SHADOW_MAP_SIZE};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
-use crate::shading::technique::{self, Capabilities, Diffusion, Look, Specular, Technique};
+use crate::shading::bake::PAPER_GAMMA;
+use crate::shading::technique::{
+    self, Capabilities, Diffusion, Look, PaperPath, Specular, Technique,
+};
 use crate::shading::{self, Model, Terms, PAPER_MATERIAL};
 
 /// The light marker's colour: warm white.
@@ -58,24 +62,27 @@ pub struct Frame {
     pub head_pass: Option<Pass>,
 }
 
-/// The light's depth map (src/scene/shadow.rs): for translucency through a head
-/// without a thickness map.
+/// The light's depth map (src/scene/shadow.rs): shadows, and translucency
+/// through a head without a thickness map.
 struct DepthMap {
     pipeline: Pipeline,
     pass: RenderPass,
 }
 
-/// Where the depth map has no surface: farther than any light distance, so
-/// the thickness there is 0 (fp16 holds it).
-const DEPTH_MAP_CLEAR_MM: f32 = 60000.0;
+/// Where the depth map has no surface: 0, which no distance from the light
+/// to the head can be (the light stays outside its bounding sphere); the
+/// shaders read it as "nothing there": lit, and no tissue to pass.
+const DEPTH_MAP_EMPTY: f32 = 0.0;
 
 pub struct HeadRenderer {
     pub skin: Skin,
     pub physical: Physical,
     pub post: Post,
     pub caps: Capabilities,
-    /// Built for a head without a thickness map, where float targets exist.
+    /// Built where float targets exist.
     depth_map: Option<DepthMap>,
+    /// Texture-space diffusion's maps, where float targets exist.
+    texture_space: Option<TextureSpace>,
     /// The head's bounding sphere: its draw is skipped outside the view and
     /// decimated when small on screen (src/scene/visibility.rs).
     sphere: Sphere,
@@ -115,7 +122,7 @@ impl HeadRenderer {
         );
         let keys = [&physical::APP_KEYS[..], extra].concat();
         let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &keys, black)?;
-        let depth_map = if head.thickness.is_none() && caps.float_targets {
+        let depth_map = if caps.float_targets {
             let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
             let label = format!("light depth map (GLSL {})", gl.dialect.name());
             let pipeline = skin::new_pipeline(ctx, &vs, &fs, true, &label)?;
@@ -141,12 +148,18 @@ impl HeadRenderer {
         } else {
             None
         };
+        let texture_space = if caps.float_targets {
+            Some(TextureSpace::new(ctx, gl.dialect, head)?)
+        } else {
+            None
+        };
         Ok(HeadRenderer {
             skin,
             physical,
             post,
             caps,
             depth_map,
+            texture_space,
             sphere: visibility::bounding_sphere(&head.mesh.positions),
         })
     }
@@ -171,6 +184,16 @@ impl HeadRenderer {
         if let Some(light_view_proj) = plan.light_view_proj {
             self.depth_map_pass(ctx, &plan, light_view_proj);
         }
+        if let (true, Some(ts)) = (plan.texture_space, &mut self.texture_space) {
+            let drawn = texture_space::Drawn {
+                light: f.light,
+                light_color: plan.physical.u_light_color,
+                diffuse_term: plan.physical.u_terms[1],
+                shadows: plan.shadows,
+            };
+            let (map, _) = ts.diffuse(ctx, &self.physical, &plan.physical, drawn);
+            self.physical.set_irradiance(map);
+        }
         let targets = if plan.offscreen {
             let (w, h) = plan.size;
             self.post.targets(ctx, w, h).map(TargetIds::of)
@@ -179,10 +202,11 @@ impl HeadRenderer {
         };
         if let (true, Some(t)) = (plan.sss, targets) {
             self.irradiance_pass(ctx, &plan, t.irr_pass);
+            let taps = plan.technique.sss_samples;
             self.post
-                .blur_pass(ctx, Axis::X, plan.technique.sss_samples, plan.aspect);
+                .blur_pass(ctx, Axis::X, taps, plan.aspect, plan.head_rect);
             self.post
-                .blur_pass(ctx, Axis::Y, plan.technique.sss_samples, plan.aspect);
+                .blur_pass(ctx, Axis::Y, taps, plan.aspect, plan.head_rect);
             self.physical.set_irradiance(t.irr);
         }
         // The head: straight into `pass`, or into the HDR target, whose
@@ -206,21 +230,25 @@ impl HeadRenderer {
         let light_color = [r * i, g * i, b * i, a];
         let skin = skin::Uniforms::paper(f.view_proj, f.light, f.eye, f.terms, light_color);
         // Translucency needs a thickness: the head's map, or the light's
-        // depth map, drawn this frame only for the looks that use it.
+        // depth map; shadows need the depth map. It is drawn this frame only
+        // for the looks that use it.
         let through_depth = t.translucency
             && diffusion != Diffusion::None
             && !self.physical.has_thickness
             && self.depth_map.is_some();
-        let light_view_proj = through_depth
+        let shadows = t.shadows.in_look(look) && self.depth_map.is_some();
+        let light_view_proj = (through_depth || shadows)
             .then(|| shadow::light_view_proj(f.light, self.sphere))
             .flatten();
         let size = (width.max(1.0) as u32, height.max(1.0) as u32);
         let options = physical::Options {
             translucency: t.translucency
-                && (self.physical.has_thickness || light_view_proj.is_some()),
+                && (self.physical.has_thickness || (through_depth && light_view_proj.is_some())),
             kelemen: t.specular == Specular::Kelemen,
-            depth_map: light_view_proj.is_some(),
+            depth_map: through_depth && light_view_proj.is_some(),
+            shadows: shadows && light_view_proj.is_some(),
         };
+        let texture_space = diffusion == Diffusion::TextureSpace && f.head_pass.is_none();
         let m = PAPER_MATERIAL;
         let physical = physical::Uniforms {
             vertex: skin.vertex,
@@ -230,17 +258,29 @@ impl HeadRenderer {
             u_terms: skin.material.u_terms,
             u_options: options.lanes(),
             u_viewport: [1.0 / size.0 as f32, 1.0 / size.1 as f32, 0.0, 0.0],
+            u_local: if texture_space {
+                let [r, g, b] = texture_space::level_weights()[0];
+                [r, g, b, 0.0]
+            } else {
+                [0.0; 4]
+            },
             u_light_view_proj: light_view_proj.unwrap_or(Mat4::IDENTITY),
         };
         let sss = diffusion == Diffusion::ScreenSpace && f.head_pass.is_none();
         Plan {
             model,
+            paper_fast: technique::paper_path(&t, f.terms) == PaperPath::Fast,
             technique: t,
             head_pass: f.head_pass.or(match diffusion {
-                Diffusion::None => None,
+                // The corrected model with shadows: the physical program's
+                // local pass, which has the depth map.
+                Diffusion::None => options.shadows.then_some(Pass::Local),
                 Diffusion::PreIntegrated => Some(Pass::PreIntegrated),
                 Diffusion::ScreenSpace => Some(Pass::Screen),
+                Diffusion::TextureSpace => Some(Pass::Texture),
             }),
+            shadows: options.shadows,
+            texture_space,
             skin,
             physical,
             light_view_proj,
@@ -251,6 +291,7 @@ impl HeadRenderer {
             // Outside the view the head costs nothing; small on screen it is
             // drawn with the decimated mesh.
             visible: visibility::sphere_visible(&f.view_proj, &self.sphere),
+            head_rect: visibility::screen_rect(&f.view_proj, &self.sphere, size.0, size.1),
             lod: visibility::use_lod(&f.view_proj, &self.sphere, height),
         }
     }
@@ -261,7 +302,7 @@ impl HeadRenderer {
         let Some(dm) = &self.depth_map else {
             return;
         };
-        let c = DEPTH_MAP_CLEAR_MM;
+        let c = DEPTH_MAP_EMPTY;
         ctx.begin_pass(Some(dm.pass), PassAction::clear_color(c, c, c, 1.0));
         if let Some((bindings, count)) = self.skin.geometry(false) {
             let from_light = skin::Uniforms {
@@ -310,9 +351,14 @@ impl HeadRenderer {
         ctx.begin_pass(target, PassAction::clear_color(r, g, b, a));
         if plan.visible {
             match plan.head_pass {
-                None => self
-                    .skin
-                    .draw_lod(ctx, plan.model, plan.lod, linear, &plan.skin),
+                None => self.skin.draw_lod(
+                    ctx,
+                    plan.model,
+                    plan.paper_fast,
+                    plan.lod,
+                    linear,
+                    &plan.skin,
+                ),
                 Some(pass) => {
                     let key = physical::Key { pass, linear };
                     self.physical.draw(ctx, key, plan.lod, &plan.physical)
@@ -332,7 +378,18 @@ impl HeadRenderer {
         // rounded it the other way.
         let (r, g, b, a) = BACKGROUND;
         let bg = [r, g, b, a].map(|c| (c * 255.0).round() / 255.0);
-        self.post.tonemap(ctx, pass, t.hdr, exposure, bg);
+        // Each model keeps its own display encoding: the paper's pow 1/2.2.
+        let gamma = if plan.model == Model::Paper {
+            PAPER_GAMMA
+        } else {
+            0.0
+        };
+        let curve = Curve {
+            aces: t.hdr && t.aces,
+            exposure,
+            gamma,
+        };
+        self.post.tonemap(ctx, pass, curve, bg, plan.head_rect);
     }
 }
 
@@ -354,6 +411,8 @@ struct Plan {
     /// The skin.frag model, where the head is not drawn by the physical
     /// program.
     model: Model,
+    /// The paper's look through the fast path (layers baked at load).
+    paper_fast: bool,
     /// After the context's fallbacks.
     technique: Technique,
     /// The physical program's pass that draws the head; None: skin.frag.
@@ -367,10 +426,17 @@ struct Plan {
     aspect: f32,
     /// Screen-space scattering: irradiance and blur passes first.
     sss: bool,
+    /// Texture-space diffusion: its map first (redrawn if the light moved).
+    texture_space: bool,
+    /// The depth map casts shadows this frame.
+    shadows: bool,
     /// The head goes into the HDR target and is tone mapped out.
     offscreen: bool,
     visible: bool,
     lod: bool,
+    /// The pixels the head can cover: the full-screen passes shade only
+    /// these (None: all).
+    head_rect: Option<[i32; 4]>,
 }
 
 /// The float targets' ids a frame uses (copies, so the frame can borrow

@@ -28,7 +28,7 @@ use crate::gpu::programs::{hud::Hud, marker::Marker};
 use crate::scene::camera::OrbitCamera;
 use crate::scene::light::Light;
 use crate::scene::path;
-use crate::shading::technique;
+use crate::shading::technique::{self, Look};
 use crate::util::clock::Clock;
 use crate::util::{json, png};
 
@@ -287,8 +287,12 @@ impl Stage {
             gpu_timer: g.timer.is_some(),
             look,
             technique,
+            paper_path: (look == Look::Paper)
+                .then(|| technique::paper_path(&technique, self.scene.terms)),
         };
-        g.hud.layout.build(&self.scene, &self.timing.stats, &info);
+        g.hud
+            .layout
+            .build(&self.scene, &self.timing.stats, &info, width, height);
         g.ctx.begin_default_pass(PassAction::Nothing);
         g.hud.draw(&mut *g.ctx, width, height);
         g.ctx.end_render_pass();
@@ -398,6 +402,14 @@ impl Stage {
             ("glsl", json::string(g.info.dialect.name())),
             ("model", json::string(self.scene.look().name())),
             ("look", json::string(look.name())),
+            (
+                "paper_path",
+                json::string(if look == Look::Paper {
+                    technique::paper_path(&ran, self.scene.terms).name()
+                } else {
+                    "none"
+                }),
+            ),
             ("hdr", ran.hdr.to_string()),
             ("float_targets", g.heads.caps.float_targets.to_string()),
             (

@@ -69,6 +69,31 @@ pub fn projected_radius_px(view_proj: &Mat4, s: &Sphere, height_px: f32) -> f32 
     s.radius * y_scale / w * height_px * 0.5
 }
 
+/// The pixels the sphere can cover in a `width` x `height` target, as a GL
+/// scissor rectangle (x, y from the bottom-left, width, height), grown by a
+/// pixel for rounding; None where the camera is inside or behind it (then
+/// every pixel may be the head's). The full-screen passes shade only there.
+pub fn screen_rect(view_proj: &Mat4, s: &Sphere, width: u32, height: u32) -> Option<[i32; 4]> {
+    let (w, h) = (width as f32, height as f32);
+    let (mut lo, mut hi) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
+    for k in 0..8 {
+        let corner = |bit: usize| if k & bit == 0 { -s.radius } else { s.radius };
+        let p = s.centre + Vec3::new(corner(1), corner(2), corner(4));
+        let c = *view_proj * p.extend(1.0);
+        if c.w <= 1e-6 || !c.is_finite() {
+            return None;
+        }
+        let ndc = c.truncate() / c.w;
+        lo = lo.min(ndc);
+        hi = hi.max(ndc);
+    }
+    let x0 = (((lo.x * 0.5 + 0.5) * w).floor() as i32 - 1).clamp(0, width as i32);
+    let y0 = (((lo.y * 0.5 + 0.5) * h).floor() as i32 - 1).clamp(0, height as i32);
+    let x1 = (((hi.x * 0.5 + 0.5) * w).ceil() as i32 + 1).clamp(0, width as i32);
+    let y1 = (((hi.y * 0.5 + 0.5) * h).ceil() as i32 + 1).clamp(0, height as i32);
+    Some([x0, y0, x1 - x0, y1 - y0])
+}
+
 /// Whether to draw the decimated mesh.
 pub fn use_lod(view_proj: &Mat4, s: &Sphere, height_px: f32) -> bool {
     projected_radius_px(view_proj, s, height_px) < LOD_RADIUS_PX
@@ -76,6 +101,39 @@ pub fn use_lod(view_proj: &Mat4, s: &Sphere, height_px: f32) -> bool {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_screen_rect_holds_the_sphere_and_little_else() {
+        use crate::scene::camera::OrbitCamera;
+        let cam = OrbitCamera::default();
+        let vp = cam.view_proj(1280.0, 720.0);
+        let s = super::Sphere {
+            centre: Vec3::ZERO,
+            radius: 120.0,
+        };
+        let [x, y, w, h] = super::screen_rect(&vp, &s, 1280, 720).unwrap();
+        assert!(x > 0 && y > 0 && w > 0 && h > 0 && x + w < 1280 && y + h <= 720);
+        // The sphere's centre and rim points land inside.
+        for p in [
+            Vec3::ZERO,
+            Vec3::new(119.0, 0.0, 0.0),
+            Vec3::new(0.0, -119.0, 0.0),
+        ] {
+            let c = vp * p.extend(1.0);
+            let px = (c.x / c.w * 0.5 + 0.5) * 1280.0;
+            let py = (c.y / c.w * 0.5 + 0.5) * 720.0;
+            assert!(
+                px >= x as f32 && px <= (x + w) as f32 && py >= y as f32 && py <= (y + h) as f32
+            );
+        }
+        // Well under the whole screen at the default view.
+        assert!(((w * h) as f32) < 0.6 * 1280.0 * 720.0, "{w} x {h}");
+        let inside = super::Sphere {
+            centre: cam.eye(),
+            radius: 50.0,
+        };
+        assert!(super::screen_rect(&vp, &inside, 1280, 720).is_none());
+    }
+
     use super::*;
     use crate::scene::camera::OrbitCamera;
 

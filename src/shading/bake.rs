@@ -16,6 +16,7 @@ use crate::assets::import::images::Image;
 use crate::assets::mesh::Mesh;
 use crate::assets::HeadAssets;
 use crate::shading::{self, Material, NOISE_TILING};
+use crate::util::colour::srgb_to_linear;
 
 /// The paper's layer weights and jitter (src/shading/mod.rs), as the f32
 /// the shader computes with.
@@ -164,6 +165,41 @@ pub fn bake_paper(head: &HeadAssets, m: &Material, light: [f32; 4], storage: Sto
     }
 }
 
+/// The albedo of the techniques beyond the paper, baked at load: the three
+/// layers decoded with exact sRGB and blended 0.5 / 0.4 / 0.1
+/// (skin_common.glsl skin_layers), stored as sqrt of the linear value so
+/// the shader decodes with one multiply and the shadows keep their
+/// precision; alpha 255. At the dermal map's size; the other two layers are
+/// sampled at its texel centres. The shader then reads one texture instead
+/// of three and decodes no colour with pow.
+pub fn albedo(head: &HeadAssets) -> Image {
+    let (w, h) = (head.dermal.width, head.dermal.height);
+    let mut rgba = Vec::with_capacity((w * h * 4) as usize);
+    for y in 0..h {
+        for x in 0..w {
+            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+            let lin = |img: &Image| {
+                let c = bilinear(img, uv, false);
+                Vec3::new(c[0], c[1], c[2]).map(srgb_to_linear)
+            };
+            let a = W_DERMAL * lin(&head.dermal)
+                + W_EPIDERMAL * lin(&head.epidermal)
+                + W_SUBDERMAL * lin(&head.subdermal);
+            rgba.extend_from_slice(&[
+                quantise(a.x.max(0.0).sqrt()),
+                quantise(a.y.max(0.0).sqrt()),
+                quantise(a.z.max(0.0).sqrt()),
+                255,
+            ]);
+        }
+    }
+    Image {
+        width: w,
+        height: h,
+        rgba,
+    }
+}
+
 /// Level of detail: the grid cell of the vertex clustering, as a share of
 /// the mesh's bounding radius.
 pub const LOD_CELL_OF_RADIUS: f32 = 0.02;
@@ -261,6 +297,28 @@ mod tests {
         assert!((bilinear(&img, Vec2::new(0.5, 0.5), false)[0] - 0.5).abs() < 1e-6);
         // Repeating, u = 0 lies halfway between the last and the first texel.
         assert!((bilinear(&img, Vec2::new(0.0, 0.5), true)[0] - 0.5).abs() < 1e-6);
+    }
+
+    #[test]
+    fn the_baked_albedo_is_the_layers_blend_within_a_level() {
+        let head = crate::assets::load::default_head().unwrap();
+        let a = albedo(&head);
+        assert_eq!((a.width, a.height), (head.dermal.width, head.dermal.height));
+        let mut worst = 0.0f32;
+        for (i, t) in a.rgba.chunks_exact(4).enumerate().step_by(97) {
+            let texel = |img: &Image, c: usize| srgb_to_linear(img.rgba[i * 4 + c] as f32 / 255.0);
+            for (c, &code) in t[..3].iter().enumerate() {
+                let exact = W_DERMAL * texel(&head.dermal, c)
+                    + W_EPIDERMAL * texel(&head.epidermal, c)
+                    + W_SUBDERMAL * texel(&head.subdermal, c);
+                let stored = (code as f32 / 255.0).powi(2);
+                // In output terms: the sRGB code the two would display as.
+                let shown = |v: f32| crate::util::colour::linear_to_srgb8(v as f64) as f32;
+                worst = worst.max((shown(exact) - shown(stored)).abs());
+            }
+        }
+        // sqrt storage: one 8-bit step of sqrt is under one sRGB step.
+        assert!(worst <= 1.0, "{worst} sRGB levels");
     }
 
     #[test]

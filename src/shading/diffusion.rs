@@ -49,6 +49,7 @@ use crate::assets::import::images::Image;
 use crate::assets::mesh::Mesh;
 use crate::assets::texels;
 use crate::assets::HeadAssets;
+use crate::shading::occlusion::Occluders;
 use crate::shading::reference::{self, Filter, Texture, Wrap, V3};
 use crate::shading::{self, profile};
 use crate::util::colour;
@@ -294,7 +295,8 @@ fn sample(mesh: &Mesh, hit: &Hit, normal_map: &Texture, layers: &[Texture; 3]) -
 /// The irradiance entering the skin at each sample (docs/MODEL.md, "Beyond the paper"):
 /// E = I c_L NoL (1 - F(NoL)), NoL = max(N.L, 0), L toward the point light
 /// at `light_pos_mm` (mesh space), `light_rgb_times_intensity` = I c_L,
-/// linear. No shadows, no falloff with distance, as the real-time shader.
+/// linear. No falloff with distance, as the real-time shader; [`shadow`]
+/// adds the shadows.
 /// A light on a sample lights it as from straight above (the limit from
 /// outside); a light inside the head lights only what faces it.
 pub fn irradiance(
@@ -320,6 +322,34 @@ pub fn irradiance(
             light_rgb_times_intensity.map(|c| c * k)
         })
         .collect()
+}
+
+/// Zeroes E where the light is hidden: a ray from the sample toward the
+/// light crosses the head (src/shading/occlusion.rs; docs/DIFFUSION.md,
+/// "Visibility"). The point light casts hard shadows; diffusion softens
+/// their edges. Both cores.
+pub fn shadow(
+    texels: &SurfaceTexels,
+    occluders: &Occluders,
+    light_pos_mm: Vec3,
+    e: &mut [[f32; 3]],
+) {
+    assert_eq!(e.len(), texels.len(), "one irradiance per sample");
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunk = e.len().div_ceil(threads).max(1);
+    std::thread::scope(|s| {
+        for (i, part) in e.chunks_mut(chunk).enumerate() {
+            let start = i * chunk;
+            s.spawn(move || {
+                for (k, v) in part.iter_mut().enumerate() {
+                    let x = texels.position_mm[start + k];
+                    if *v != [0.0; 3] && occluders.blocked(x, light_pos_mm) {
+                        *v = [0.0; 3];
+                    }
+                }
+            });
+        }
+    });
 }
 
 /// The reference diffusion D[E] per sample (module comment): the profile-

@@ -62,6 +62,7 @@ pub const SKIN_PHYSICAL_FRAG: &str = include_str!("../../shaders/skin_physical.f
 pub const POST_VERT: &str = include_str!("../../shaders/post.vert");
 pub const SSS_BLUR_FRAG: &str = include_str!("../../shaders/sss_blur.frag");
 pub const TONEMAP_FRAG: &str = include_str!("../../shaders/tonemap.frag");
+pub const UV_BLUR_FRAG: &str = include_str!("../../shaders/uv_blur.frag");
 pub const SHADOW_FRAG: &str = include_str!("../../shaders/shadow.frag");
 
 /// The version line and the dialect macros. `highp` everywhere precision
@@ -312,12 +313,13 @@ pub fn capture_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) 
 
 /// The passes of the techniques beyond the paper that draw the head
 /// (shaders/skin_physical.frag): name and switch.
-pub const PHYSICAL_PASSES: [(&str, &str); 5] = [
+pub const PHYSICAL_PASSES: [(&str, &str); 6] = [
     ("local", "DIFFUSE_LOCAL"),
     ("preintegrated", "DIFFUSE_PREINTEGRATED"),
     ("irradiance", "PASS_IRRADIANCE"),
     ("screen", "DIFFUSE_SCREEN"),
     ("texture", "DIFFUSE_TEXTURE"),
+    ("uv-irradiance", "PASS_UV_IRRADIANCE"),
 ];
 
 /// Numbers the techniques beyond the paper take as `#define`s, from their
@@ -330,6 +332,8 @@ pub struct PhysicalConstants {
     pub kappa_max_per_mm: f32,
     /// The table's texels: N.L columns, curvature rows.
     pub table_size: [f32; 2],
+    /// The light's depth map's edge, texels.
+    pub depth_map_size: f32,
 }
 
 /// The six-Gaussian profile (src/shading/profile.rs) as `#define`s: PROFILE_Wi a
@@ -383,6 +387,10 @@ pub fn physical_sources(
     defines.push(("PREINTEGRATED_KAPPA_MAX", float_literal(p.kappa_max_per_mm)));
     let [w, h] = p.table_size.map(float_literal);
     defines.push(("PREINTEGRATED_SIZE", format!("vec2({w}, {h})")));
+    defines.push(("DEPTH_MAP_SIZE", float_literal(p.depth_map_size)));
+    if pass_switch == "PASS_UV_IRRADIANCE" {
+        defines.push(("UV_SPACE", "1".to_string()));
+    }
     (
         assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
         assemble(
@@ -394,12 +402,43 @@ pub fn physical_sources(
     )
 }
 
-/// The separable blur of screen-space scattering with `samples` taps.
-pub fn sss_blur_sources(dialect: Dialect, samples: usize) -> (String, String) {
-    let defines = [("SSS_SAMPLES", samples.to_string())];
+/// The separable blur of screen-space scattering, for up to `max_samples`
+/// taps (the count is a uniform).
+pub fn sss_blur_sources(dialect: Dialect, max_samples: usize) -> (String, String) {
+    let defines = [
+        ("SSS_MAX_SAMPLES", max_samples.to_string()),
+        (
+            "SSS_FOLLOW_SURFACE_MM",
+            float_literal(crate::shading::profile::radius_mm() as f32),
+        ),
+    ];
     (
         assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
         assemble(dialect, Stage::Fragment, &defines, &[SSS_BLUR_FRAG]),
+    )
+}
+
+/// Texture-space diffusion's limits: the most taps one blur pass takes, and
+/// the range of log2(mm of surface per unit of u or v) the stretch map
+/// stores (a head's UV square spans 2^4 to 2^14 mm).
+pub const UV_MAX_TAPS: usize = 32;
+pub const STRETCH_LOG2_RANGE: (f32, f32) = (4.0, 14.0);
+
+/// Texture-space diffusion's blur pass (shaders/uv_blur.frag), or with
+/// `combine` its last pass, which sums the levels.
+pub fn uv_blur_sources(dialect: Dialect, combine: bool) -> (String, String) {
+    let (lo, hi) = STRETCH_LOG2_RANGE;
+    let mut defines = vec![
+        ("UV_MAX_TAPS", UV_MAX_TAPS.to_string()),
+        ("STRETCH_LOG2_MIN", float_literal(lo)),
+        ("STRETCH_LOG2_MAX", float_literal(hi)),
+    ];
+    if combine {
+        defines.push(("COMBINE", "1".to_string()));
+    }
+    (
+        assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
+        assemble(dialect, Stage::Fragment, &defines, &[UV_BLUR_FRAG]),
     )
 }
 
@@ -481,6 +520,7 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         thickness_mm_at_one: 40.0,
         kappa_max_per_mm: 0.5,
         table_size: [128.0, 32.0],
+        depth_map_size: 512.0,
     };
     for (name, switch) in PHYSICAL_PASSES {
         for linear in [false, true] {
@@ -488,13 +528,16 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
             out.push((format!("physical-{name}-linear{linear}"), vs, fs));
         }
     }
-    for n in crate::shading::profile::KERNEL_SAMPLE_COUNTS {
-        let (vs, fs) = sss_blur_sources(dialect, n);
-        out.push((format!("sss-blur-{n}"), vs, fs));
-    }
+    let most = crate::shading::profile::KERNEL_SAMPLE_COUNTS[2];
+    let (vs, fs) = sss_blur_sources(dialect, most);
+    out.push(("sss-blur".to_string(), vs, fs));
     for aces in [false, true] {
         let (vs, fs) = tonemap_sources(dialect, aces, k);
         out.push((format!("tonemap-aces{aces}"), vs, fs));
+    }
+    for combine in [false, true] {
+        let (vs, fs) = uv_blur_sources(dialect, combine);
+        out.push((format!("uv-blur-combine{combine}"), vs, fs));
     }
     let (vs, fs) = shadow_sources(dialect, k);
     out.push(("shadow".to_string(), vs, fs));

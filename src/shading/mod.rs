@@ -11,6 +11,7 @@
 pub mod bake;
 pub mod diffusion;
 pub mod glsl;
+pub mod occlusion;
 pub mod preintegrated;
 pub mod profile;
 pub mod reference;

@@ -27,8 +27,9 @@
 //! blurs the normal per channel for that; this sample does not). Around a
 //! ring the integral moves light and creates none (∫ D dθ = ∫ f dθ, checked
 //! to 1e-9); over a sphere lit from one side, where the ring model is not
-//! exact, it gives back up to 2.3 % more power than came in (red, at
-//! [`KAPPA_MAX_PER_MM`]; 0.12 % at 0.1/mm), a test states it.
+//! exact, it gives back up to 2.2 % more power than came in (red, at
+//! [`KAPPA_MAX_PER_MM`], measured 2.23 %; 0.12 % at 0.1/mm), a test holds
+//! it under 2.3 %.
 //!
 //! # The texture
 //!

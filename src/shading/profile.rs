@@ -37,13 +37,18 @@ pub fn along_axis(x_mm: f64) -> [f64; 3] {
     WEIGHTS.map(|w| w.iter().zip(VARIANCES_MM2).map(|(w, v)| w * g(v)).sum())
 }
 
-/// Transmittance through `d_mm` of tissue, T(d) = Σ wᵢ exp(-d² / vᵢ), as
-/// the issue states it for back-lit ears; 1 at d = 0.
+/// Transmittance through `d_mm` of tissue, T(d) = Σ wᵢ exp(-d² / 2vᵢ):
+/// Jimenez et al. 2010's sum of the profile's Gaussians at the distance the
+/// light crossed, each scaled to 1 at d = 0, with the variances of this
+/// profile's own convention, G(v, r) = exp(-r² / 2v) / 2πv. (Jimenez's
+/// shader writes exp(-d² / vᵢ) with d scaled by an artist's factor; in real
+/// millimetres that halves each variance: red through 2 mm would pass 9.3 %
+/// instead of 19.4 %.) 1 at d = 0.
 pub fn transmittance(d_mm: f64) -> [f64; 3] {
     WEIGHTS.map(|w| {
         w.iter()
             .zip(VARIANCES_MM2)
-            .map(|(w, v)| w * (-d_mm * d_mm / v).exp())
+            .map(|(w, v)| w * (-d_mm * d_mm / (2.0 * v)).exp())
             .sum()
     })
 }
@@ -57,9 +62,12 @@ pub struct Tap {
 
 /// A separable kernel of `samples` taps (odd, at least 3) over
 /// ±[`radius_mm`]. Taps crowd toward the centre (offset ∝ t², t uniform in
-/// [-1, 1]), where the narrow Gaussians need them; each weighs the profile
-/// by the span it stands for, and each channel is normalised to sum to 1,
-/// so a blur neither brightens nor darkens.
+/// [-1, 1]), where the narrow Gaussians need them. Each tap stands for the
+/// span halfway to its neighbours, and weighs the profile's mass over that
+/// span: each Gaussian integrated exactly (through erf), not sampled at the
+/// tap, since the narrow ones change many times over within one span. The
+/// end taps also take the mass beyond the kernel's reach, so each channel
+/// sums to 1 and a blur neither brightens nor darkens.
 pub fn kernel(samples: usize) -> Vec<Tap> {
     let n = samples.max(3) | 1;
     let half = (n / 2) as f64;
@@ -72,22 +80,26 @@ pub fn kernel(samples: usize) -> Vec<Tap> {
     let mut taps: Vec<Tap> = (0..n)
         .map(|i| {
             let lo = if i == 0 {
-                offsets[0]
+                f64::NEG_INFINITY
             } else {
                 0.5 * (offsets[i - 1] + offsets[i])
             };
             let hi = if i + 1 == n {
-                offsets[n - 1]
+                f64::INFINITY
             } else {
                 0.5 * (offsets[i] + offsets[i + 1])
             };
-            let p = along_axis(offsets[i]);
             Tap {
                 offset_mm: offsets[i],
-                weight: p.map(|p| p * (hi - lo)),
+                weight: mass_along_axis(lo, hi),
             }
         })
         .collect();
+    // Mirror the positive side, so rounding cannot make the kernel lean.
+    for i in 0..n / 2 {
+        taps[i].weight = taps[n - 1 - i].weight;
+    }
+    // The masses add up to 1 already; this removes the rounding.
     for c in 0..3 {
         let sum: f64 = taps.iter().map(|t| t.weight[c]).sum();
         for t in &mut taps {
@@ -95,6 +107,51 @@ pub fn kernel(samples: usize) -> Vec<Tap> {
         }
     }
     taps
+}
+
+/// The 1-D profile's mass between `lo_mm` and `hi_mm` per channel: each
+/// Gaussian's share of the interval, Φ(hi / σ) − Φ(lo / σ).
+pub fn mass_along_axis(lo_mm: f64, hi_mm: f64) -> [f64; 3] {
+    let share = |v: f64| normal_cdf(hi_mm / v.sqrt()) - normal_cdf(lo_mm / v.sqrt());
+    let shares = VARIANCES_MM2.map(share);
+    WEIGHTS.map(|w| w.iter().zip(shares).map(|(w, s)| w * s).sum())
+}
+
+/// The standard normal distribution's cumulative probability at `x`.
+pub fn normal_cdf(x: f64) -> f64 {
+    if x == f64::INFINITY {
+        return 1.0;
+    }
+    if x == f64::NEG_INFINITY {
+        return 0.0;
+    }
+    let e = erfc(x.abs() / std::f64::consts::SQRT_2) * 0.5;
+    if x >= 0.0 {
+        1.0 - e
+    } else {
+        e
+    }
+}
+
+/// The complementary error function for x >= 0, by the Chebyshev fit of
+/// Press et al., "Numerical Recipes" (2nd ed., section 6.2, erfcc):
+/// relative error under 1.2e-7 everywhere.
+fn erfc(x: f64) -> f64 {
+    const C: [f64; 10] = [
+        -1.26551223,
+        1.00002368,
+        0.37409196,
+        0.09678418,
+        -0.18628806,
+        0.27886807,
+        -1.13520398,
+        1.48851587,
+        -0.82215223,
+        0.17087277,
+    ];
+    let t = 1.0 / (1.0 + 0.5 * x);
+    let poly = C.iter().rev().fold(0.0, |acc, &c| acc * t + c);
+    t * (-x * x + poly).exp()
 }
 
 #[cfg(test)]
@@ -135,6 +192,54 @@ mod tests {
             t[0] > t[1] && t[1] > t[2],
             "back-lit thin tissue glows red: {t:?}"
         );
+        // The variances' own convention: red through 2 mm passes 19.4 %.
+        assert!((t[0] - 0.194).abs() < 5e-4, "{t:?}");
+    }
+
+    #[test]
+    fn each_tap_weighs_the_profile_mass_of_its_span() {
+        // Against the midpoint rule over each tap's span (and the tails for
+        // the end taps), fine enough for the narrowest Gaussian.
+        let integral = |lo: f64, hi: f64| {
+            let steps = 20_000;
+            let dx = (hi - lo) / steps as f64;
+            let mut m = [0.0; 3];
+            for k in 0..steps {
+                let p = along_axis(lo + (k as f64 + 0.5) * dx);
+                for c in 0..3 {
+                    m[c] += p[c] * dx;
+                }
+            }
+            m
+        };
+        let reach = 12.0 * VARIANCES_MM2[5].sqrt();
+        for n in [11, 17, 25] {
+            let k = kernel(n);
+            for i in 0..n {
+                let lo = if i == 0 {
+                    -reach
+                } else {
+                    0.5 * (k[i - 1].offset_mm + k[i].offset_mm)
+                };
+                let hi = if i + 1 == n {
+                    reach
+                } else {
+                    0.5 * (k[i].offset_mm + k[i + 1].offset_mm)
+                };
+                let m = integral(lo, hi);
+                for (c, (&w, &exact)) in k[i].weight.iter().zip(&m).enumerate() {
+                    assert!(
+                        (w - exact).abs() < 2e-6,
+                        "{n} taps, tap {i}, channel {c}: {w} vs {exact}"
+                    );
+                }
+            }
+        }
+        // The 11-tap red kernel's centre: the profile's value times the
+        // span would give 0.425; the mass over the span is 0.368.
+        let centre = kernel(11)[5].weight[0];
+        assert!((centre - 0.368).abs() < 1e-3, "{centre}");
+        assert!((normal_cdf(1.0) - 0.841_344_746).abs() < 1e-7);
     }
 
     #[test]

@@ -4,12 +4,12 @@
 //! src/gpu/programs/post.rs) reads these, the tests check them without a display.
 //! docs/MODEL.md, "Beyond the paper", has the equations.
 
-use crate::shading::Model;
+use crate::shading::{Model, Terms};
 
 /// How light that enters the skin comes out again.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Diffusion {
-    /// Not at all: the issue-2 models, drawn by shaders/skin.frag.
+    /// Not at all: the paper's two models, drawn by shaders/skin.frag.
     None,
     /// Penner's lookup of N.L against curvature (src/shading/preintegrated.rs): one
     /// pass, every context; the cheap tier.
@@ -17,6 +17,51 @@ pub enum Diffusion {
     /// Jimenez et al.'s separable screen-space blur of the irradiance: three
     /// more passes and a float target.
     ScreenSpace,
+    /// d'Eon and Luebke's texture-space diffusion: the irradiance drawn in
+    /// UV space and blurred there with the profile's Gaussians, one by one;
+    /// redrawn only when the light or the head moves. Float targets.
+    TextureSpace,
+}
+
+/// Where the light's depth map casts shadows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Shadows {
+    Off,
+    /// In the looks that diffuse (the default): the shadow's edge is where
+    /// diffusion shows most.
+    Diffusion,
+    /// Also in `corrected`, then drawn by the physical program without
+    /// diffusion. `paper` as printed has none.
+    Always,
+}
+
+impl Shadows {
+    pub const ALL: [Shadows; 3] = [Shadows::Off, Shadows::Diffusion, Shadows::Always];
+    pub const NAMES: &'static str = "off, diffusion, always";
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Shadows::Off => "off",
+            Shadows::Diffusion => "diffusion",
+            Shadows::Always => "always",
+        }
+    }
+
+    pub fn parse(s: &str) -> Option<Shadows> {
+        Shadows::ALL.into_iter().find(|v| v.name() == s)
+    }
+
+    pub fn next(self) -> Shadows {
+        Shadows::ALL[(self as usize + 1) % Shadows::ALL.len()]
+    }
+
+    /// Whether `look` casts shadows under this setting.
+    pub fn in_look(self, look: Look) -> bool {
+        !matches!(
+            (self, look),
+            (Shadows::Off, _) | (_, Look::Paper) | (Shadows::Diffusion, Look::Corrected)
+        )
+    }
 }
 
 /// The specular lobe of the diffusion techniques.
@@ -37,16 +82,18 @@ pub enum Look {
     Corrected,
     PreIntegrated,
     ScreenSpace,
+    TextureSpace,
 }
 
 impl Look {
-    pub const ALL: [Look; 4] = [
+    pub const ALL: [Look; 5] = [
         Look::Paper,
         Look::Corrected,
         Look::PreIntegrated,
         Look::ScreenSpace,
+        Look::TextureSpace,
     ];
-    pub const NAMES: &'static str = "paper, corrected, preintegrated, sss";
+    pub const NAMES: &'static str = "paper, corrected, preintegrated, sss, tsd";
 
     pub fn name(self) -> &'static str {
         match self {
@@ -54,6 +101,7 @@ impl Look {
             Look::Corrected => "corrected",
             Look::PreIntegrated => "preintegrated",
             Look::ScreenSpace => "sss",
+            Look::TextureSpace => "tsd",
         }
     }
 
@@ -72,6 +120,7 @@ impl Look {
             Look::Corrected => (Model::Corrected, Diffusion::None),
             Look::PreIntegrated => (Model::Corrected, Diffusion::PreIntegrated),
             Look::ScreenSpace => (Model::Corrected, Diffusion::ScreenSpace),
+            Look::TextureSpace => (Model::Corrected, Diffusion::TextureSpace),
         }
     }
 
@@ -81,8 +130,21 @@ impl Look {
             (Model::Corrected, Diffusion::None) => Look::Corrected,
             (Model::Corrected, Diffusion::PreIntegrated) => Look::PreIntegrated,
             (Model::Corrected, Diffusion::ScreenSpace) => Look::ScreenSpace,
+            (Model::Corrected, Diffusion::TextureSpace) => Look::TextureSpace,
         }
     }
+}
+
+/// How much of a tap's own colour screen-space scattering's blur keeps
+/// across a view-depth difference of `depth_difference_mm` (the CPU mirror
+/// of shaders/sss_blur.frag's SSS_FOLLOW_SURFACE_MM; the rest is the
+/// centre's colour), following the surface as Jimenez et al. 2015 do: 1 on
+/// the same depth, falling linearly to 0 at the profile's reach (three
+/// standard deviations of its widest Gaussian): a depth step as deep as the
+/// kernel is wide is another surface.
+pub fn sss_follow_surface(depth_difference_mm: f32) -> f32 {
+    let reach = crate::shading::profile::radius_mm() as f32;
+    1.0 - (depth_difference_mm.abs() / reach).clamp(0.0, 1.0)
 }
 
 /// The separable blur's tap counts the G key cycles through.
@@ -111,21 +173,62 @@ pub struct Technique {
     /// Render into a float target and tone map last; off, the colour is
     /// clamped to [0, 1] as in the paper.
     pub hdr: bool,
+    /// With `hdr`: ACES's filmic curve (true) or a clamp to [0, 1].
+    pub aces: bool,
     pub exposure_ev: f32,
     pub light_intensity: f32,
     pub sss_samples: usize,
+    pub shadows: Shadows,
+    /// The paper's look through its exact shader even where the fast path
+    /// (layers baked at load) would draw the same image ([`paper_path`]).
+    pub exact: bool,
 }
 
 impl Default for Technique {
     fn default() -> Self {
         Technique {
             specular: Specular::BlinnPhong,
+            shadows: Shadows::Diffusion,
             translucency: true,
             hdr: false,
+            aces: true,
             exposure_ev: DEFAULT_EXPOSURE_EV,
             light_intensity: 1.0,
             sss_samples: DEFAULT_SSS_SAMPLES,
+            exact: false,
         }
+    }
+}
+
+/// Which shader draws the paper's look.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PaperPath {
+    /// The layers baked at load into two textures (src/shading/bake.rs):
+    /// the same sum in another order, within 1 LSB RMSE of the exact path
+    /// (the bench's `fast` row, tests/shortcuts.rs).
+    Fast,
+    /// The paper's shader as written, with the specular early out.
+    Exact,
+}
+
+impl PaperPath {
+    pub fn name(self) -> &'static str {
+        match self {
+            PaperPath::Fast => "fast",
+            PaperPath::Exact => "exact",
+        }
+    }
+}
+
+/// The path that draws the paper's look: the fast one unless `--exact` asks
+/// otherwise, or the bake does not hold: it is made for the paper's
+/// material and light colour with every term on, so a term switched off or
+/// a light intensity other than 1 runs the exact shader.
+pub fn paper_path(t: &Technique, terms: Terms) -> PaperPath {
+    if t.exact || terms != Terms::ALL_ON || t.light_intensity != 1.0 {
+        PaperPath::Exact
+    } else {
+        PaperPath::Fast
     }
 }
 
@@ -173,10 +276,16 @@ pub fn effective(look: Look, t: Technique, caps: Capabilities) -> (Look, Techniq
         return (look, t);
     }
     let look = match look {
-        Look::ScreenSpace => Look::PreIntegrated,
+        Look::ScreenSpace | Look::TextureSpace => Look::PreIntegrated,
         l => l,
     };
-    (look, Technique { hdr: false, ..t })
+    // The light's depth map is a float target too.
+    let t = Technique {
+        hdr: false,
+        shadows: Shadows::Off,
+        ..t
+    };
+    (look, t)
 }
 
 pub use crate::shading::glsl::ACES_SATURATES;
@@ -208,13 +317,32 @@ mod tests {
     use super::*;
 
     #[test]
+    fn the_blur_follows_the_surface_smoothly_out_to_the_profiles_reach() {
+        let reach = crate::shading::profile::radius_mm() as f32;
+        assert_eq!(sss_follow_surface(0.0), 1.0);
+        assert_eq!(sss_follow_surface(reach), 0.0);
+        assert_eq!(sss_follow_surface(-3.0 * reach), 0.0);
+        // No step anywhere: a depth difference of a tenth of a millimetre
+        // changes the weight by a tenth of a millimetre's share.
+        let mut last = 1.0;
+        for i in 1..=1000 {
+            let d = reach * i as f32 / 1000.0;
+            let w = sss_follow_surface(d);
+            assert_eq!(w, sss_follow_surface(-d));
+            assert!(w <= last && last - w <= 1.5e-3, "{d} mm: {w} after {last}");
+            last = w;
+        }
+    }
+
+    #[test]
     fn looks_round_trip_and_cycle() {
         for l in Look::ALL {
             assert_eq!(Look::parse(l.name()), Some(l));
             let (m, d) = l.split();
             assert_eq!(Look::of(m, d), l);
         }
-        assert_eq!(Look::ScreenSpace.next(), Look::Paper);
+        assert_eq!(Look::ScreenSpace.next(), Look::TextureSpace);
+        assert_eq!(Look::TextureSpace.next(), Look::Paper);
         for name in Look::NAMES.split(", ") {
             assert!(Look::parse(name).is_some(), "{name}");
         }

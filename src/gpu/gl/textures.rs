@@ -20,19 +20,27 @@ pub enum Sampling {
     /// accuracy run, so the CPU reference can filter exactly as GL does
     /// (src/shading/reference.rs, Texture::sample).
     BilinearClamp,
+    /// Nearest, clamped: data whose texels must not blend (a packed stretch
+    /// map, whose bytes are the halves of 16-bit numbers).
+    NearestClamp,
 }
 
 pub fn upload(ctx: &mut dyn RenderingBackend, img: &Image, sampling: Sampling) -> TextureId {
     let mips = sampling == Sampling::Trilinear;
+    let filter = if sampling == Sampling::NearestClamp {
+        FilterMode::Nearest
+    } else {
+        FilterMode::Linear
+    };
     let params = TextureParams {
         kind: TextureKind::Texture2D,
         format: TextureFormat::RGBA8,
         wrap: match sampling {
-            Sampling::Trilinear | Sampling::BilinearClamp => TextureWrap::Clamp,
             Sampling::BilinearRepeat => TextureWrap::Repeat,
+            _ => TextureWrap::Clamp,
         },
-        min_filter: FilterMode::Linear,
-        mag_filter: FilterMode::Linear,
+        min_filter: filter,
+        mag_filter: filter,
         mipmap_filter: if mips {
             MipmapFilterMode::Linear
         } else {

@@ -10,6 +10,7 @@ pub mod physical;
 pub mod post;
 pub mod quad;
 pub mod skin;
+pub mod texture_space;
 
 use miniquad::{RenderingBackend, ShaderId, ShaderMeta, ShaderSource};
 

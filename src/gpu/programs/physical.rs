@@ -1,8 +1,9 @@
 //! The head program of the techniques beyond the paper
 //! (shaders/skin_physical.frag, skin_physical.glsl): one pipeline per pass
 //! and output, built at start-up, drawing the skin program's own vertex and
-//! index buffers (src/gpu/programs/skin.rs) with three more textures: thickness,
-//! Penner's table, and the diffused irradiance.
+//! index buffers (src/gpu/programs/skin.rs) with its own textures: the
+//! albedo baked at load, the skin program's normal map and noise, thickness,
+//! Penner's table, the diffused irradiance and the light's depth map.
 
 use glam::Mat4;
 use miniquad::{Bindings, Pipeline, RenderingBackend, ShaderMeta, TextureId, UniformsSource};
@@ -13,7 +14,7 @@ use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::uniform_block;
 use crate::shading::glsl::{self, Dialect, PhysicalConstants};
-use crate::shading::preintegrated;
+use crate::shading::{bake, preintegrated};
 
 /// Which pass of shaders/skin_physical.frag (src/shading/glsl.rs PHYSICAL_PASSES).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -25,8 +26,12 @@ pub enum Pass {
     Irradiance,
     /// Screen-space scattering's last: the head shaded with the blur.
     Screen,
-    /// The head shaded with a UV-space irradiance map (the CPU reference).
+    /// The head shaded with a UV-space irradiance map (texture-space
+    /// diffusion's, or the CPU reference's).
     Texture,
+    /// Texture-space diffusion's first pass: the irradiance, drawn in UV
+    /// space.
+    UvIrradiance,
 }
 
 impl Pass {
@@ -42,10 +47,10 @@ pub struct Key {
     pub linear: bool,
 }
 
-/// The pipelines the app draws with: the pre-integrated head for both
-/// outputs, and screen-space scattering's two head passes (always into
-/// float targets).
-pub const APP_KEYS: [Key; 4] = [
+/// The pipelines the app draws with: each diffusing look's head pass for
+/// both outputs (sss only into its float target), the first passes of the
+/// two blurs, and the local pass that draws `corrected` with shadows.
+pub const APP_KEYS: [Key; 9] = [
     Key {
         pass: Pass::PreIntegrated,
         linear: false,
@@ -62,21 +67,43 @@ pub const APP_KEYS: [Key; 4] = [
         pass: Pass::Screen,
         linear: true,
     },
+    Key {
+        pass: Pass::Texture,
+        linear: false,
+    },
+    Key {
+        pass: Pass::Texture,
+        linear: true,
+    },
+    Key {
+        pass: Pass::UvIrradiance,
+        linear: true,
+    },
+    Key {
+        pass: Pass::Local,
+        linear: false,
+    },
+    Key {
+        pass: Pass::Local,
+        linear: true,
+    },
 ];
 
-pub const IMAGES: [&str; 8] = [
-    "u_dermal",
-    "u_epidermal",
-    "u_subdermal",
+pub const IMAGES: [&str; 7] = [
+    "u_albedo",
     "u_normal_map",
     "u_noise",
     "u_thickness",
     "u_lut",
     "u_irradiance",
+    "u_depth_map",
 ];
-/// Where u_thickness and u_irradiance sit in the bindings' images.
-const THICKNESS_SLOT: usize = 5;
-const IRRADIANCE_SLOT: usize = 7;
+/// Where the textures set after start-up sit in the bindings' images.
+const IRRADIANCE_SLOT: usize = 5;
+const DEPTH_MAP_SLOT: usize = 6;
+/// Where the skin program's normal map and noise sit in its images.
+const SKIN_NORMAL_SLOT: usize = 3;
+const SKIN_NOISE_SLOT: usize = 4;
 
 uniform_block! {
     /// Field order and names follow `meta()` and the GLSL.
@@ -88,6 +115,7 @@ uniform_block! {
         u_terms: [f32; 4] = Float4,
         u_options: [f32; 4] = Float4,
         u_viewport: [f32; 4] = Float4,
+        u_local: [f32; 4] = Float4,
         u_light_view_proj: Mat4 = Mat4,
     }
 }
@@ -111,17 +139,19 @@ pub struct Options {
     /// The tissue's thickness from the light's depth map (a head without a
     /// thickness map) instead of the head's map.
     pub depth_map: bool,
+    /// Shadows from the light's depth map.
+    pub shadows: bool,
 }
 
 impl Options {
-    /// The uniform: 1 on, 0 off, in lanes x, y, z; w unused.
+    /// The uniform: 1 on, 0 off, in lanes x, y, z, w.
     pub fn lanes(self) -> [f32; 4] {
         let on = |b: bool| if b { 1.0 } else { 0.0 };
         [
             on(self.translucency),
             on(self.kelemen),
             on(self.depth_map),
-            0.0,
+            on(self.shadows),
         ]
     }
 }
@@ -135,6 +165,7 @@ pub fn constants() -> PhysicalConstants {
             preintegrated::NOL_COLUMNS as f32,
             preintegrated::KAPPA_ROWS as f32,
         ],
+        depth_map_size: crate::scene::shadow::SHADOW_MAP_SIZE as f32,
     }
 }
 
@@ -166,16 +197,16 @@ pub struct Physical {
 }
 
 impl Physical {
-    /// Builds `keys` over the skin program's buffers and textures. The
-    /// irradiance slot starts at `irradiance` (a 1x1 black texture until
-    /// the first target exists).
+    /// Builds `keys` over the skin program's buffers, normal map and noise.
+    /// The irradiance and depth-map slots start at `empty` (a 1x1 black
+    /// texture until the first target exists).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
         skin: &Skin,
         keys: &[Key],
-        irradiance: TextureId,
+        empty: TextureId,
     ) -> Result<Physical, String> {
         let k = skin::constants();
         let p = constants();
@@ -188,7 +219,9 @@ impl Physical {
                 key.linear,
                 dialect.name()
             );
-            let pipeline = skin::new_pipeline_with(ctx, &vs, &fs, true, meta(), &label)?;
+            // In UV space the winding follows the layout, not the view.
+            let cull_back = key.pass != Pass::UvIrradiance;
+            let pipeline = skin::new_pipeline_with(ctx, &vs, &fs, cull_back, meta(), &label)?;
             pipelines.push((*key, pipeline));
         }
         let thickness = match &head.thickness {
@@ -196,12 +229,13 @@ impl Physical {
             None => textures::upload(ctx, &opaque_thickness(), Sampling::BilinearClamp),
         };
         let lut = textures::upload(ctx, &lut_image(), Sampling::BilinearClamp);
+        let albedo = textures::upload(ctx, &bake::albedo(head), Sampling::Trilinear);
         let mut bindings = Vec::new();
         for lod in [false, true] {
             if let Some((b, count)) = skin.geometry(lod) {
                 let mut b = b.clone();
-                b.images.truncate(skin::IMAGES.len());
-                b.images.extend([thickness, lut, irradiance]);
+                let (normal, noise) = (b.images[SKIN_NORMAL_SLOT], b.images[SKIN_NOISE_SLOT]);
+                b.images = vec![albedo, normal, noise, thickness, lut, empty, empty];
                 bindings.push((lod, b, count));
             }
         }
@@ -212,11 +246,10 @@ impl Physical {
         })
     }
 
-    /// Points u_thickness at the light's depth map (a head without a
-    /// thickness map; u_options.z = 1).
+    /// Points u_depth_map at the light's depth map.
     pub fn set_depth_map(&mut self, texture: TextureId) {
         for (_, b, _) in &mut self.bindings {
-            b.images[THICKNESS_SLOT] = texture;
+            b.images[DEPTH_MAP_SLOT] = texture;
         }
     }
 
@@ -253,8 +286,9 @@ mod tests {
     fn uniforms_are_tightly_packed_in_layout_order() {
         assert_eq!(std::mem::size_of::<Uniforms>(), Uniforms::declared_size());
         assert_eq!(IMAGES[IRRADIANCE_SLOT], "u_irradiance");
-        assert_eq!(IMAGES[THICKNESS_SLOT], "u_thickness");
-        assert_eq!(&IMAGES[..skin::IMAGES.len()], &skin::IMAGES[..]);
+        assert_eq!(IMAGES[DEPTH_MAP_SLOT], "u_depth_map");
+        assert_eq!(skin::IMAGES[SKIN_NORMAL_SLOT], "u_normal_map");
+        assert_eq!(skin::IMAGES[SKIN_NOISE_SLOT], "u_noise");
     }
 
     #[test]

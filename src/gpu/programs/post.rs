@@ -27,20 +27,12 @@ use crate::shading::technique;
 
 /// The widest kernel the blur takes (src/shading/profile.rs KERNEL_SAMPLE_COUNTS).
 pub const MAX_TAPS: usize = 25;
-/// A tap whose depth differs from the centre's by more than this is off the
-/// surface: three standard deviations of the widest Gaussian, the kernel's
-/// own reach, so a tap the profile still weighs is never cut off by the
-/// curvature of the surface it lies on, only by a silhouette.
-pub fn depth_threshold_mm() -> f32 {
-    profile::radius_mm() as f32
-}
 
 uniform_block! {
     pub struct BlurUniforms {
         u_step: [f32; 4] = Float4,
         u_scale: [f32; 4] = Float4,
-        u_depth: [f32; 4] = Float4,
-        /// (rgb weight, offset in mm); a pipeline of n taps reads the first n.
+        /// (rgb weight, offset in mm); u_step.z taps of it are read.
         u_kernel: [[f32; 4]; MAX_TAPS] = Float4[MAX_TAPS],
     }
 }
@@ -52,16 +44,10 @@ uniform_block! {
     }
 }
 
-/// The blur's layout for a pipeline of `taps` taps: it reads the first
-/// `taps` entries of `u_kernel`.
-pub fn blur_meta(taps: usize) -> ShaderMeta {
-    let mut uniforms = BlurUniforms::layout();
-    if let Some(kernel) = uniforms.uniforms.last_mut() {
-        kernel.array_count = taps;
-    }
+pub fn blur_meta() -> ShaderMeta {
     ShaderMeta {
         images: vec!["u_source".to_string()],
-        uniforms,
+        uniforms: BlurUniforms::layout(),
     }
 }
 
@@ -80,6 +66,17 @@ pub fn kernel_uniform(taps: usize) -> [[f32; 4]; MAX_TAPS] {
         *slot = [w[0] as f32, w[1] as f32, w[2] as f32, t.offset_mm as f32];
     }
     out
+}
+
+/// How the tone mapper maps linear colour to the display.
+#[derive(Clone, Copy, Debug)]
+pub struct Curve {
+    /// ACES's filmic curve; false clamps to [0, 1].
+    pub aces: bool,
+    /// A factor on linear colour (2^EV), > 0.
+    pub exposure: f32,
+    /// The display encoding: pow(c, 1 / gamma), or exact sRGB where 0.
+    pub gamma: f32,
 }
 
 /// The window-sized targets.
@@ -165,8 +162,8 @@ pub enum Axis {
 }
 
 pub struct Post {
-    /// (taps, pipeline), one per src/shading/profile.rs KERNEL_SAMPLE_COUNTS.
-    blur: Vec<(usize, Pipeline)>,
+    /// One pipeline for every tap count (a uniform).
+    blur: Pipeline,
     /// Clamp, then ACES.
     tonemap: [Pipeline; 2],
     /// The full-screen quad reading irr, tmp and hdr.
@@ -179,7 +176,9 @@ pub struct Post {
     pub float_targets: bool,
 }
 
-fn post_pipeline(
+/// A pipeline over the full-screen quad (`in_corner`), no depth test: the
+/// post passes', and texture-space diffusion's.
+pub fn fullscreen_pipeline(
     ctx: &mut dyn RenderingBackend,
     (vs, fs): (String, String),
     meta: ShaderMeta,
@@ -208,17 +207,15 @@ impl Post {
         float_ok: bool,
     ) -> Result<Post, String> {
         let k = crate::gpu::programs::skin::constants();
-        let mut blur = Vec::new();
-        let mut kernels = Vec::new();
-        for taps in profile::KERNEL_SAMPLE_COUNTS {
-            let label = format!("sss blur ({taps} taps, GLSL {})", dialect.name());
-            let src = glsl::sss_blur_sources(dialect, taps);
-            blur.push((taps, post_pipeline(ctx, src, blur_meta(taps), &label)?));
-            kernels.push((taps, kernel_uniform(taps)));
-        }
+        let label = format!("sss blur (GLSL {})", dialect.name());
+        let src = glsl::sss_blur_sources(dialect, MAX_TAPS);
+        let blur = fullscreen_pipeline(ctx, src, blur_meta(), &label)?;
+        let kernels = profile::KERNEL_SAMPLE_COUNTS
+            .map(|taps| (taps, kernel_uniform(taps)))
+            .to_vec();
         let tm = |ctx: &mut dyn RenderingBackend, aces: bool| {
             let label = format!("tone mapping (GLSL {})", dialect.name());
-            post_pipeline(
+            fullscreen_pipeline(
                 ctx,
                 glsl::tonemap_sources(dialect, aces, &k),
                 tonemap_meta(),
@@ -271,57 +268,78 @@ impl Post {
     }
 
     /// One of screen-space scattering's two blurs: along x from irr into
-    /// tmp, then along y from tmp back into irr, with the `taps` kernel.
-    /// `aspect`: the target's width over height.
-    pub fn blur_pass(&self, ctx: &mut dyn RenderingBackend, axis: Axis, taps: usize, aspect: f32) {
-        let (Some(t), Some((_, pipeline)), Some((_, kernel))) = (
-            &self.targets,
-            self.blur.iter().find(|(n, _)| *n == taps),
-            self.kernels.iter().find(|(n, _)| *n == taps),
-        ) else {
+    /// tmp, then along y from tmp back into irr, with the `taps` kernel,
+    /// inside `rect` (a scissor, None: everywhere). `aspect`: the target's
+    /// width over height.
+    pub fn blur_pass(
+        &self,
+        ctx: &mut dyn RenderingBackend,
+        axis: Axis,
+        taps: usize,
+        aspect: f32,
+        rect: Option<[i32; 4]>,
+    ) {
+        let (Some(t), Some((_, kernel))) =
+            (&self.targets, self.kernels.iter().find(|(n, _)| *n == taps))
+        else {
             return;
         };
         let (pass, from, step) = match axis {
-            Axis::X => (t.tmp_pass, &self.from_irr, [1.0, 0.0, 0.0, 0.0]),
-            Axis::Y => (t.irr_pass, &self.from_tmp, [0.0, 1.0, 0.0, 0.0]),
+            Axis::X => (t.tmp_pass, &self.from_irr, [1.0, 0.0]),
+            Axis::Y => (t.irr_pass, &self.from_tmp, [0.0, 1.0]),
         };
         // One millimetre at a depth of one millimetre spans this fraction of
         // the viewport's height; the shader divides by the pixel's depth.
         let v_per_mm = technique::viewport_fraction_per_mm(1.0, FOV_Y_RAD);
         let u = BlurUniforms {
-            u_step: step,
+            u_step: [step[0], step[1], taps as f32, 0.0],
             u_scale: [v_per_mm, aspect, 0.0, 0.0],
-            u_depth: [depth_threshold_mm(), 0.0, 0.0, 0.0],
             u_kernel: *kernel,
         };
         ctx.begin_pass(Some(pass), PassAction::Nothing);
-        ctx.apply_pipeline(pipeline);
+        scissor(ctx, rect);
+        ctx.apply_pipeline(&self.blur);
         ctx.apply_bindings(from);
         ctx.apply_uniforms(UniformsSource::table(&u));
         ctx.draw(0, QUAD_INDICES, 1);
         ctx.end_render_pass();
     }
 
-    /// The hdr target to `pass` (None: the window): exposure, then ACES or
-    /// a clamp, then sRGB; the background where nothing was drawn.
+    /// The hdr target to `pass` (None: the window) through `curve`; the
+    /// background where nothing was drawn.
     pub fn tonemap(
         &self,
         ctx: &mut dyn RenderingBackend,
         pass: Option<RenderPass>,
-        aces: bool,
-        exposure: f32,
+        curve: Curve,
         background: [f32; 4],
+        rect: Option<[i32; 4]>,
     ) {
         let u = TonemapUniforms {
-            u_exposure: [exposure, 0.0, 0.0, 0.0],
+            u_exposure: [curve.exposure, curve.gamma, 0.0, 0.0],
             u_background: background,
         };
-        ctx.begin_pass(pass, PassAction::Nothing);
-        ctx.apply_pipeline(&self.tonemap[aces as usize]);
+        // Outside the head's rectangle only the background shows: a clear.
+        let [r, g, b, a] = background;
+        let action = match rect {
+            Some(_) => PassAction::clear_color(r, g, b, a),
+            None => PassAction::Nothing,
+        };
+        ctx.begin_pass(pass, action);
+        scissor(ctx, rect);
+        ctx.apply_pipeline(&self.tonemap[curve.aces as usize]);
         ctx.apply_bindings(&self.from_hdr);
         ctx.apply_uniforms(UniformsSource::table(&u));
         ctx.draw(0, QUAD_INDICES, 1);
         ctx.end_render_pass();
+    }
+}
+
+/// Limits the pass just begun to `rect` (x, y from the bottom-left, width,
+/// height); None leaves the whole target.
+fn scissor(ctx: &mut dyn RenderingBackend, rect: Option<[i32; 4]>) {
+    if let Some([x, y, w, h]) = rect {
+        ctx.apply_scissor_rect(x, y, w, h);
     }
 }
 
@@ -331,9 +349,10 @@ mod tests {
 
     #[test]
     fn uniforms_match_their_layouts() {
-        let blur = crate::gpu::programs::declared_size(&blur_meta(MAX_TAPS).uniforms);
-        assert_eq!(std::mem::size_of::<BlurUniforms>(), blur);
-        assert_eq!(BlurUniforms::declared_size(), blur);
+        assert_eq!(
+            std::mem::size_of::<BlurUniforms>(),
+            BlurUniforms::declared_size()
+        );
         assert_eq!(
             std::mem::size_of::<TonemapUniforms>(),
             TonemapUniforms::declared_size()

@@ -184,7 +184,12 @@ fn tex_set(permutation: &str) -> TexSet {
     }
 }
 
-/// The permutation that draws `model` when the scene asks for nothing else:
+/// The paper's fast path: the layers baked at load (src/shading/bake.rs),
+/// with the normal in the baked textures' alpha, so it serves heads with and
+/// without a normal map alike.
+pub const FAST_PAPER: Key = Key::new(Model::Paper, "fast");
+
+/// The exact permutation that draws `model`:
 /// the exact shader with the specular early out (same image), without the
 /// normal-map fetch for a head that has none.
 pub fn default_key(model: Model, head_has_normal_map: bool) -> Key {
@@ -262,15 +267,20 @@ pub struct Skin {
 }
 
 impl Skin {
-    /// The pipelines the app uses: each model's default permutation, and
-    /// the decimated mesh for when the head is small on screen.
+    /// The pipelines the app uses: each model's default permutation, the
+    /// paper's fast path (its layers baked here, at load), and the
+    /// decimated mesh for when the head is small on screen.
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
     ) -> Result<Skin, String> {
         let n = has_normal_map(head);
-        let keys = Model::ALL.map(|m| default_key(m, n));
+        let keys = [
+            default_key(Model::Paper, n),
+            default_key(Model::Corrected, n),
+            FAST_PAPER,
+        ];
         let linear = keys.map(Key::linear);
         Skin::with_keys(ctx, dialect, head, &[keys, linear].concat(), true)
     }
@@ -435,17 +445,22 @@ impl Skin {
         ctx.draw(0, count, 1);
     }
 
-    /// Draws with the model's default permutation, decimated when `lod`;
-    /// `linear` for the HDR target.
+    /// Draws with the model's default permutation, or for the paper with
+    /// `fast` its fast path; decimated when `lod`; `linear` for the HDR
+    /// target.
     pub fn draw_lod(
         &self,
         ctx: &mut dyn RenderingBackend,
         model: Model,
+        fast: bool,
         lod: bool,
         linear: bool,
         u: &Uniforms,
     ) {
-        let key = self.defaults[model as usize];
+        let key = match model {
+            Model::Paper if fast => FAST_PAPER,
+            _ => self.defaults[model as usize],
+        };
         let key = if linear { key.linear() } else { key };
         self.draw_key(ctx, key, lod, u);
     }

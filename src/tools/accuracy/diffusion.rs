@@ -12,6 +12,7 @@ use crate::assets::HeadAssets;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::light::Light;
 use crate::shading::diffusion::{self, SurfaceTexels};
+use crate::shading::occlusion::Occluders;
 use crate::shading::technique::{Look, Specular, Technique};
 use crate::tools::accuracy::diffusion_gpu::{Outcome, Pose, Request, Shot};
 use crate::util::compare::{self, heat_map, Diff};
@@ -50,7 +51,7 @@ pub fn shots() -> Vec<(String, Shot)> {
     let t = compared_technique();
     let mut out = vec![
         ("reference".to_string(), Shot::Reference(t)),
-        ("none (local)".to_string(), Shot::Local(t)),
+        (NO_DIFFUSION.to_string(), Shot::Local(t)),
         ("paper".to_string(), Shot::Look(Look::Paper, t)),
         ("corrected".to_string(), Shot::Look(Look::Corrected, t)),
         (
@@ -75,6 +76,7 @@ pub fn shots() -> Vec<(String, Shot)> {
         };
         out.push((format!("sss {n}"), Shot::Look(Look::ScreenSpace, t)));
     }
+    out.push(("tsd".to_string(), Shot::Look(Look::TextureSpace, t)));
     out
 }
 
@@ -110,6 +112,30 @@ pub struct Row {
     pub rmse_lsb: f64,
     pub max_lsb: u8,
     pub over_2_lsb_percent: f64,
+    /// The share of the diffusion's effect the technique captures:
+    /// 1 - RMSE(technique) / RMSE(no diffusion), as a percentage (the
+    /// reference's own row, and a pose where no diffusion is exact, have
+    /// none).
+    pub share_percent: Option<f64>,
+}
+
+/// The row name of the shot without diffusion that [`Row::share_percent`]
+/// divides by.
+pub const NO_DIFFUSION: &str = "none (local)";
+
+/// Fills in [`Row::share_percent`] for each pose from its no-diffusion row.
+fn fill_shares(rows: &mut [Row]) {
+    let none: Vec<(&'static str, f64)> = rows
+        .iter()
+        .filter(|r| r.technique == NO_DIFFUSION)
+        .map(|r| (r.pose, r.rmse_lsb))
+        .collect();
+    for r in rows.iter_mut() {
+        let base = none.iter().find(|(p, _)| *p == r.pose).map(|n| n.1);
+        r.share_percent = base
+            .filter(|&b| b > 0.0)
+            .map(|b| 100.0 * (1.0 - r.rmse_lsb / b));
+    }
 }
 
 /// Pixels that are not the background in the reference: the head.
@@ -144,12 +170,14 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
     let (w, h) = if quick { FRAME_SIZE_QUICK } else { FRAME_SIZE };
     let start = std::time::Instant::now();
     let texels = SurfaceTexels::new(head, size);
+    let occluders = Occluders::new(&head.mesh);
     let intensity = compared_technique().light_intensity;
     let poses: Vec<Pose> = POSES
         .iter()
         .map(|(_, c, l)| {
             let light = light(*l);
-            let e = diffusion::irradiance(&texels, light, [intensity; 3]);
+            let mut e = diffusion::irradiance(&texels, light, [intensity; 3]);
+            diffusion::shadow(&texels, &occluders, light, &mut e);
             let d = diffusion::diffuse(&texels, &e);
             Pose {
                 camera: camera(*c),
@@ -218,14 +246,18 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
                 rmse_lsb: diff.rmse(),
                 max_lsb: diff.max,
                 over_2_lsb_percent: 100.0 * diff.share_over(2),
+                share_percent: None,
             });
         }
     }
-    let mut csv = String::from("pose,technique,rmse_lsb,max_lsb,over_2_lsb_percent\n");
+    fill_shares(&mut rows);
+    let mut csv =
+        String::from("pose,technique,rmse_lsb,max_lsb,over_2_lsb_percent,share_percent\n");
     for r in &rows {
+        let share = r.share_percent.map_or(String::new(), |s| format!("{s:.1}"));
         let _ = writeln!(
             csv,
-            "{},{},{:.3},{},{:.3}",
+            "{},{},{:.3},{},{:.3},{share}",
             r.pose, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
         );
     }
@@ -238,12 +270,16 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
 /// The rows as a Markdown table.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| pose | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB |\n|---|---|---|---|---|\n",
+        "| pose | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB | share of diffusion |\n\
+         |---|---|---|---|---|---|\n",
     );
     for r in rows {
+        let share = r
+            .share_percent
+            .map_or("-".to_string(), |s| format!("{s:.0}%"));
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {} | {:.2}% |",
+            "| {} | {} | {:.2} | {} | {:.2}% | {share} |",
             r.pose, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
         );
     }
@@ -262,10 +298,33 @@ mod tests {
             assert!(s.iter().any(|(name, _)| *name == format!("sss {n}")));
         }
         assert_eq!(file_name("sss 17"), "sss_17");
-        assert_eq!(file_name("none (local)"), "none_local_");
+        assert_eq!(file_name(NO_DIFFUSION), "none_local_");
+        assert!(s.iter().any(|(name, _)| name == "tsd"));
         assert_eq!(
             file_name("preintegrated + translucency"),
             "preintegrated_translucency"
         );
+    }
+
+    #[test]
+    fn the_share_is_one_minus_the_rmse_ratio_per_pose() {
+        let row = |pose, technique: &str, rmse_lsb| Row {
+            pose,
+            technique: technique.to_string(),
+            rmse_lsb,
+            max_lsb: 0,
+            over_2_lsb_percent: 0.0,
+            share_percent: None,
+        };
+        let mut rows = vec![
+            row("a", NO_DIFFUSION, 2.0),
+            row("a", "sss 17", 0.5),
+            row("b", NO_DIFFUSION, 0.0),
+            row("b", "sss 17", 0.5),
+        ];
+        fill_shares(&mut rows);
+        assert_eq!(rows[0].share_percent, Some(0.0));
+        assert_eq!(rows[1].share_percent, Some(75.0));
+        assert_eq!(rows[3].share_percent, None);
     }
 }

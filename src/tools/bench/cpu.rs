@@ -90,6 +90,8 @@ pub fn measure(batches: usize, width: u32, height: u32, sphere: Sphere) -> Optio
     let clock = Clock::start();
     let size = (width as f32, height as f32);
     let mut scene = SceneState::new(Model::Paper, Terms::ALL_ON, true);
+    // The full panel: the most text the HUD lays out.
+    scene.hud_keys = true;
     let start = (scene.camera, scene.light);
     let (aw, ah, _) = font::atlas();
     let mut layout = HudLayout::new(aw, ah);
@@ -109,6 +111,7 @@ pub fn measure(batches: usize, width: u32, height: u32, sphere: Sphere) -> Optio
         gpu_timer: true,
         look: scene.look(),
         technique: scene.technique,
+        paper_path: None,
     };
     let mut controls = Controls::default();
     let mut interactive = scene;
@@ -125,7 +128,7 @@ pub fn measure(batches: usize, width: u32, height: u32, sphere: Sphere) -> Optio
             black_box(scene_frame(
                 &start, &sphere, frame, &mut last, &mut scene, size,
             ));
-            layout.build(&scene, &stats, &info);
+            layout.build(&scene, &stats, &info, width as f32, height as f32);
             black_box(layout.quad_count());
             stats.push(FrameTimes {
                 interval_ms: 16.0,
@@ -147,7 +150,7 @@ pub fn measure(batches: usize, width: u32, height: u32, sphere: Sphere) -> Optio
         let t2 = clock.now_s();
         scene_ms.push(per_frame(t1, t2));
         for _ in 0..FRAMES_PER_BATCH {
-            layout.build(&scene, &stats, &info);
+            layout.build(&scene, &stats, &info, width as f32, height as f32);
             black_box(layout.quad_count());
         }
         let t3 = clock.now_s();

@@ -23,6 +23,7 @@ use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
 use crate::shading::diffusion::{self, SurfaceTexels};
 use crate::shading::glsl;
+use crate::shading::occlusion::Occluders;
 use crate::shading::{self, Model, Terms};
 use crate::tools::bench::report::Samples;
 use crate::tools::bench::variants::{self, Draw, Pose, Variant};
@@ -72,9 +73,10 @@ pub struct BenchStage {
     gl: GlInfo,
     /// The head in every look; its skin program holds the permutations.
     heads: HeadRenderer,
-    /// The surface samples of the diffusion reference, when a variant
-    /// draws a look beyond the paper.
-    texels: Option<SurfaceTexels>,
+    /// The surface samples of the diffusion reference and the head's
+    /// triangles that shadow them, when a variant draws a look beyond the
+    /// paper.
+    texels: Option<(SurfaceTexels, Occluders)>,
     baselines: Vec<Pipeline>,
     timer: Option<GpuTimer>,
     clock: Clock,
@@ -113,7 +115,12 @@ impl BenchStage {
             .variants
             .iter()
             .any(|v| matches!(v.draw, Draw::Frame { .. }));
-        let texels = any_frame.then(|| SurfaceTexels::new(head, DIFFUSION_MAP_SIZE));
+        let texels = any_frame.then(|| {
+            (
+                SurfaceTexels::new(head, DIFFUSION_MAP_SIZE),
+                Occluders::new(&head.mesh),
+            )
+        });
         let k = skin::constants();
         let mut baselines = Vec::new();
         for (name, frag) in glsl::BASELINES {
@@ -163,11 +170,16 @@ impl BenchStage {
     fn pose(&self, pose: Pose, frame: u64) -> (OrbitCamera, Light) {
         let mut start = OrbitCamera::default();
         match pose {
-            Pose::Path => {}
+            Pose::Path | Pose::CameraOnly => {}
             Pose::Far => start.distance = variants::FAR_DISTANCE_MM,
             Pose::Away => start.target = Vec3::new(variants::AWAY_TARGET_MM, 0.0, 0.0),
         }
-        path::pose(&start, &Light::default(), frame)
+        let (camera, light) = path::pose(&start, &Light::default(), frame);
+        if pose == Pose::CameraOnly {
+            // The light where the path starts, for every frame.
+            return (camera, path::pose(&start, &Light::default(), 0).1);
+        }
+        (camera, light)
     }
 
     /// One variant at one pose, into `pass` (None: the window).
@@ -246,7 +258,7 @@ impl BenchStage {
         let poses = self.cfg.error_poses.max(1) as u64;
         for p in 0..poses {
             let frame = p * PATH_LIGHT_PERIOD_FRAMES as u64 / poses;
-            for pose in [Pose::Path, Pose::Far, Pose::Away] {
+            for pose in [Pose::Path, Pose::Far, Pose::Away, Pose::CameraOnly] {
                 let users: Vec<usize> = (0..self.cfg.variants.len())
                     .filter(|&i| {
                         let v = &self.cfg.variants[i];
@@ -293,9 +305,10 @@ impl BenchStage {
 
     /// The diffusion reference's D[E] at this pose, as a float texture.
     fn diffusion_map(&self, pose: Pose, frame: u64) -> Option<u32> {
-        let texels = self.texels.as_ref()?;
+        let (texels, occluders) = self.texels.as_ref()?;
         let (_, light) = self.pose(pose, frame);
-        let e = diffusion::irradiance(texels, light.position(), [1.0; 3]);
+        let mut e = diffusion::irradiance(texels, light.position(), [1.0; 3]);
+        diffusion::shadow(texels, occluders, light.position(), &mut e);
         let d = diffusion::diffuse(texels, &e);
         let map = diffusion::to_texture(texels, &d);
         Some(crate::tools::accuracy::diffusion_gpu::float_map(

@@ -57,19 +57,39 @@ pub struct RunInfo {
     pub own_work_ms: Option<(f64, f64)>,
 }
 
-/// Pairs each variant's samples with the floor's to make the rows.
+/// The GPU timer tracks the work when the slowest variant's GPU median is
+/// at least this share of its frame-interval median: without vsync a GPU's
+/// heaviest frame is mostly GPU time, while llvmpipe's timer query reads
+/// near 0 ms whatever is drawn (docs/PERFORMANCE.md).
+pub const TIMER_TRACKS_SHARE: f64 = 0.05;
+
+/// Whether the timer queries measured the work (see [`TIMER_TRACKS_SHARE`]).
+pub fn timer_tracks(samples: &[Samples]) -> bool {
+    let slowest = samples
+        .iter()
+        .filter_map(|s| Some((summarize(&s.gpu_ms)?.p50, summarize(&s.interval_ms)?.p50)))
+        .max_by(|a, b| a.1.total_cmp(&b.1));
+    slowest.is_some_and(|(gpu, interval)| gpu > 0.0 && gpu >= TIMER_TRACKS_SHARE * interval)
+}
+
+/// Pairs each variant's samples with the floor's to make the rows. Where
+/// the timer does not track the work the GPU columns are left empty
+/// (printed n/a) and the frame interval is the figure to quote.
 pub fn rows(
     variants: &[(String, String, Option<f64>)],
     samples: &[Samples],
     floor: usize,
 ) -> Vec<Row> {
-    let floor_gpu = summarize(&samples[floor].gpu_ms).map(|s| s.p50);
+    let tracks = timer_tracks(samples);
+    let floor_gpu = summarize(&samples[floor].gpu_ms)
+        .map(|s| s.p50)
+        .filter(|_| tracks);
     let floor_int = summarize(&samples[floor].interval_ms).map(|s| s.p50);
     variants
         .iter()
         .zip(samples)
         .map(|((name, what, claim), s)| {
-            let gpu = summarize(&s.gpu_ms);
+            let gpu = summarize(&s.gpu_ms).filter(|_| tracks);
             let interval = summarize(&s.interval_ms);
             let (sq, n, max) = s.errors.iter().fold((0.0, 0u64, 0u8), |a, e| {
                 (a.0 + e.0, a.1 + e.1, a.2.max(e.2))
@@ -95,7 +115,7 @@ fn f(x: Option<f64>, digits: usize) -> String {
 }
 
 fn triple(s: Option<Summary>) -> String {
-    s.map_or("-".to_string(), |s| {
+    s.map_or("n/a".to_string(), |s| {
         format!("{:.2} / {:.2} / {:.2}", s.p50, s.p95, s.max)
     })
 }
@@ -289,5 +309,25 @@ mod tests {
         assert!(regressions(&rows, &older, 0.6).is_empty());
         assert!(markdown(&info, &rows).contains("| paper |"));
         assert_eq!(csv(&rows).lines().count(), 3);
+    }
+
+    #[test]
+    fn a_timer_that_reads_near_zero_prints_n_a() {
+        let v = vec![
+            ("unlit".to_string(), String::new(), None),
+            ("sss".to_string(), String::new(), None),
+        ];
+        // llvmpipe: 0.005 ms of GPU time in frames 300 ms apart.
+        let idle = |interval: f64| Samples {
+            gpu_ms: vec![0.005; 5],
+            cpu_ms: vec![0.05; 5],
+            interval_ms: vec![interval; 5],
+            errors: vec![],
+        };
+        let rows = rows(&v, &[idle(20.0), idle(300.0)], 0);
+        assert!(rows.iter().all(|r| r.gpu.is_none() && r.ratio.is_none()));
+        assert_eq!(rows[1].interval_ratio, Some(15.0));
+        let md = markdown(&RunInfo::default(), &rows);
+        assert!(md.contains("| sss | n/a | - |"), "{md}");
     }
 }

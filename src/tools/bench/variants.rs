@@ -2,7 +2,7 @@
 //! head on the same path, with the error each shortcut claims. Plain data.
 
 use crate::gpu::programs::skin::Key;
-use crate::shading::technique::{Look, Specular, Technique};
+use crate::shading::technique::{Look, Shadows, Specular, Technique};
 use crate::shading::{Model, Terms};
 
 /// How a variant draws.
@@ -33,6 +33,9 @@ pub enum Pose {
     Far,
     /// The camera turned away, the head outside the view.
     Away,
+    /// The path's camera with the light held where the path starts: what
+    /// texture-space diffusion does not redraw.
+    CameraOnly,
 }
 
 /// The far camera: the head is about 40 pixels in radius at 720 high.
@@ -341,18 +344,56 @@ pub const ALL: &[Variant] = &[
         },
         "sss 17 into the HDR target, ACES; error vs the reference, tone mapped",
     ),
+    frame(
+        "tsd",
+        Look::TextureSpace,
+        TECHNIQUE,
+        "texture-space diffusion (256² UV target); error vs the diffusion reference",
+    ),
+    Variant {
+        pose: Pose::CameraOnly,
+        ..frame(
+            "tsd-camera-only",
+            Look::TextureSpace,
+            TECHNIQUE,
+            "tsd with the light still: the UV diffusion kept from frame to frame",
+        )
+    },
+    frame(
+        "tsd-full",
+        Look::TextureSpace,
+        FULL,
+        "the full tier: tsd + shadows + HDR (ACES) + translucency",
+    ),
+    frame(
+        "sss-full",
+        Look::ScreenSpace,
+        FULL,
+        "the full tier: sss 17 + shadows + HDR (ACES) + translucency",
+    ),
 ];
+
+/// The full tier: every part of a look beyond the paper on at once. Its
+/// error includes the transmitted light the reference does not model.
+const FULL: Technique = Technique {
+    translucency: true,
+    hdr: true,
+    ..TECHNIQUE
+};
 
 /// The settings of the looks beyond the paper in the benchmark: the app's
 /// defaults less translucency, which the diffusion reference does not model
 /// (the default light never sits behind the ears long enough to matter).
 const TECHNIQUE: Technique = Technique {
     specular: Specular::BlinnPhong,
+    shadows: Shadows::Diffusion,
     translucency: false,
     hdr: false,
+    aces: true,
     exposure_ev: crate::shading::technique::DEFAULT_EXPOSURE_EV,
     light_intensity: 1.0,
     sss_samples: crate::shading::technique::DEFAULT_SSS_SAMPLES,
+    exact: false,
 };
 
 const fn frame(

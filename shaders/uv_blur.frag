@@ -1,0 +1,86 @@
+// Texture-space diffusion's blurs, after d'Eon and Luebke 2007, "Advanced
+// Techniques for Realistic Real-Time Skin Rendering" (GPU Gems 3, ch. 14):
+// the irradiance drawn in UV space (skin_physical.frag PASS_UV_IRRADIANCE)
+// blurred by the profile's Gaussians one after another, each a separable
+// pair of 1-D passes: convolving Gaussians adds their variances, so level
+// i is level i - 1 blurred by the difference of their variances. COMBINE
+// then sums the levels with the profile's weights into D[E], which the head
+// pass reads at its texture coordinates (DIFFUSE_TEXTURE).
+//
+// Inputs:
+//   u_source    rgb: irradiance (linear); a: 1 where the head covers the
+//               texel, 0 in the gaps between UV islands
+//   u_stretch   mm of surface per unit of u (rg) and of v (ba), each a
+//               16-bit fixed-point log2 (src/gpu/programs/texture_space.rs)
+//   u_kernel[i] (weight, offset in mm): a Gaussian's taps; u_step.w of them
+//   u_step      xy: the pass's direction, (1, 0) or (0, 1); w: tap count
+//   COMBINE: u_level0..3 the levels, u_weight0..3 their rgb weights
+//
+// What it fakes: neighbours in the UV layout are neighbours on the surface
+// only inside an island. Taps in a gap are left out and the rest
+// renormalised (normalised convolution), which also fills the gaps next to
+// an island with its values, so bilinear lookups at an island's edge read
+// no black; an island closer than the kernel's reach to another one takes
+// some of its light across the gap.
+
+#ifdef COMBINE
+uniform sampler2D u_level0;
+uniform sampler2D u_level1;
+uniform sampler2D u_level2;
+uniform sampler2D u_level3;
+uniform vec4 u_weight0;
+uniform vec4 u_weight1;
+uniform vec4 u_weight2;
+uniform vec4 u_weight3;
+#else
+uniform sampler2D u_source;
+uniform sampler2D u_stretch;
+uniform vec4 u_step;
+uniform vec4 u_kernel[UV_MAX_TAPS];
+#endif
+
+IN vec2 v_uv;
+
+#ifndef COMBINE
+// 16-bit fixed point of log2(mm per unit) over [STRETCH_LOG2_MIN,
+// STRETCH_LOG2_MAX], high byte first.
+float unpack_log2(vec2 hi_lo) {
+    float t = dot(hi_lo, vec2(255.0 * 256.0, 255.0)) / 65535.0;
+    return mix(STRETCH_LOG2_MIN, STRETCH_LOG2_MAX, t);
+}
+#endif
+
+void main() {
+#ifdef COMBINE
+    vec4 e0 = texture2D(u_level0, v_uv);
+    vec4 e1 = texture2D(u_level1, v_uv);
+    // In a gap the undiffused level is empty: the first blurred one stands
+    // in, so the head's edge texels read no black.
+    vec3 first = e0.a > 0.5 ? e0.rgb : e1.rgb;
+    vec3 d = u_weight0.rgb * first + u_weight1.rgb * e1.rgb
+           + u_weight2.rgb * texture2D(u_level2, v_uv).rgb
+           + u_weight3.rgb * texture2D(u_level3, v_uv).rgb;
+    FRAG_COLOR = vec4(d, max(e0.a, e1.a));
+#else
+    vec4 s = texture2D(u_stretch, v_uv);
+    // uv per mm along this pass's direction, where this texel lies.
+    float mm_per_unit = exp2(dot(u_step.xy, vec2(unpack_log2(s.rg), unpack_log2(s.ba))));
+    vec2 uv_per_mm = u_step.xy / mm_per_unit;
+    vec3 sum = vec3(0.0);
+    float weight = 0.0;
+    // A loop the compiler keeps (the count is a uniform): unrolled, the
+    // fetches' code outgrew llvmpipe's instruction cache (docs/PERFORMANCE.md).
+    for (int i = 0; i < UV_MAX_TAPS; i++) {
+        if (float(i) >= u_step.w) {
+            break;
+        }
+        vec4 k = u_kernel[i];
+        // A gap texel holds (0, 0): a tap between texels comes back
+        // premultiplied by the coverage it saw, so rgb and a sum alike.
+        vec4 tap = texture2D(u_source, v_uv + k.y * uv_per_mm);
+        sum += k.x * tap.rgb;
+        weight += k.x * tap.a;
+    }
+    FRAG_COLOR = weight > 0.0 ? vec4(sum / weight, 1.0) : vec4(0.0);
+#endif
+}
