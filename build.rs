@@ -154,8 +154,17 @@ fn write_default_head(out_dir: &Path) {
     println!("cargo:rerun-if-changed=src/assets/layers.rs");
     println!("cargo:rerun-if-changed=src/assets/texels.rs");
     println!("cargo:rerun-if-changed=build.rs");
+    // Timed here, where every build pays for it; cargo keeps lines without
+    // the `cargo:` prefix in target/*/build/skin-sample-*/output and does
+    // not print them (docs/HEAD.md, "Generation time").
+    let start = std::time::Instant::now();
     head::write_assets(out_dir).expect("write the default head into OUT_DIR");
+    let generated = start.elapsed().as_secs_f64();
     write_default_layers(out_dir);
+    let layers = start.elapsed().as_secs_f64() - generated;
+    println!(
+        "default head: generated and encoded in {generated:.2} s, layers derived in {layers:.2} s"
+    );
 }
 
 /// `head_epidermal.png` and `head_subdermal.png`: [`layers::derive`] of the

@@ -6,12 +6,14 @@
 
 use miniquad::conf::WebGLVersion;
 use skin_sample::app::cli::{self, Command, Options};
+#[cfg(not(target_arch = "wasm32"))]
+use skin_sample::assets::export;
 use skin_sample::assets::load;
 use skin_sample::gpu::gl::context;
 use skin_sample::gpu::stage::Stage;
 use skin_sample::tools::startup;
 #[cfg(not(target_arch = "wasm32"))]
-use skin_sample::tools::{accuracy, bench, plot, soak};
+use skin_sample::tools::{accuracy, bench, face_fit, plot, soak};
 use skin_sample::util::clock::Clock;
 use skin_sample::util::phases::Phases;
 #[cfg(not(target_arch = "wasm32"))]
@@ -77,13 +79,21 @@ fn main() {
         Ok(Command::Soak(args)) => return soak::main(args).unwrap_or_else(|e| fail(&e)),
         #[cfg(not(target_arch = "wasm32"))]
         Ok(Command::PlotProfile(args)) => return plot::main(args).unwrap_or_else(|e| fail(&e)),
+        #[cfg(not(target_arch = "wasm32"))]
+        Ok(Command::FaceFit(args)) => return face_fit::main(args).unwrap_or_else(|e| fail(&e)),
         #[cfg(target_arch = "wasm32")]
-        Ok(_) => fail("accuracy, bench, soak and plot-profile run on the desktop only"),
+        Ok(_) => fail("accuracy, bench, soak, plot-profile and face-fit run on the desktop only"),
         Err(e) => usage_error(&e),
     };
     #[cfg(not(target_arch = "wasm32"))]
     if let Some(p) = &opts.screenshot {
         if let Err(e) = png::check_target(p) {
+            fail(&e);
+        }
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Some(dir) = &opts.write_head {
+        if let Err(e) = export::check_target(dir) {
             fail(&e);
         }
     }
@@ -99,6 +109,17 @@ fn main() {
     #[cfg(not(target_arch = "wasm32"))]
     if let Some(path) = &opts.write_layers {
         return head.write_layer_sheet(path).unwrap_or_else(|e| fail(&e));
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Some(dir) = &opts.write_head {
+        let files = export::write_head(dir, &head.mesh).unwrap_or_else(|e| fail(&e));
+        println!(
+            "wrote {} files into {}; to view them as the built-in head:\n  {}",
+            files.len(),
+            dir.display(),
+            export::load_command(&dir.display().to_string())
+        );
+        return;
     }
     let title = "Skin sample: Maj's real-time skin shader";
     let mut conf = context::window_conf(title, (opts.width, opts.height), opts.vsync as i32);
@@ -219,6 +240,9 @@ mod web {
         }
         if o.screenshot.is_some() {
             return Err("--screenshot: desktop only (on the web, screenshot the canvas)".into());
+        }
+        if o.write_head.is_some() {
+            return Err("--write-head: desktop only (the web build writes no files)".into());
         }
         Ok(())
     }

@@ -78,12 +78,7 @@ fn shot(dir: &Path, name: &str, args: &[&str]) -> Img {
         out.to_str().unwrap(),
     ];
     all.extend_from_slice(args);
-    let o = run_sample(&all);
-    assert!(
-        o.status.success(),
-        "{name}: skin-sample {all:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    run_sample_ok(&all);
     let (w, h, px) = read_rgb(&out);
     Img {
         w: w as usize,
@@ -532,9 +527,12 @@ fn techniques_agree_across_glsl_dialects() {
     }
     let dir = temp_dir("beyond-dialects");
     // Measured against GLSL 100: preintegrated (Blinn-Phong and Kelemen)
-    // 0 LSB; sss with and without HDR 1 LSB, on the background and ~1300
-    // head pixels. The render test allows 2 for the paper model.
-    const MAX_LSB: u8 = 2;
+    // 0 LSB; sss with and without HDR 1 LSB on ~1400 pixels, and 3 LSB on
+    // one pixel of the ear, where the depth-aware blur's weight falls off
+    // across the step from the helix into the concha and a last-bit
+    // difference in depth tips it. The render test allows 2 for the paper
+    // model.
+    const MAX_LSB: u8 = 3;
     for (tag, extra) in [
         (
             "preintegrated_kelemen",

@@ -1,4 +1,4 @@
-//! The procedural default head (src/head/): a clean mesh, a sound UV layout
+//! The procedural default head (src/assets/head): a clean mesh, a sound UV layout
 //! and textures that say what they should. Most tests read the assets the
 //! optimised build script embedded; the determinism test generates again.
 
@@ -211,7 +211,7 @@ fn uv_islands_do_not_overlap() {
     let twice = hits.iter().filter(|&&h| h > 1).count();
     assert_eq!(twice, 0, "texels covered twice");
     let covered = hits.iter().filter(|&&h| h > 0).count() as f32 / (SIZE * SIZE) as f32;
-    // The layout should use the texture: measured about 0.58.
+    // The layout should use the texture: measured 0.55.
     assert!(covered > 0.45, "islands cover {covered} of the texture");
 }
 
@@ -267,17 +267,15 @@ fn area_percentile(values: &mut [(f32, f32)], share: f32) -> f32 {
 #[test]
 fn uv_stretch_is_small() {
     // Measured on this layout: anisotropy (larger over smaller singular
-    // value of the mm -> uv map) median 1.51, 95th percentile 2.71 by area;
-    // texel density relative to the mean 0.83 .. 1.37 (5th .. 95th). The
-    // first layout measured 1.34 / 1.85 / 0.90 .. 1.16; the reshaped jaw and
-    // the neck that leans forward (a truer silhouette) cost that much, most
-    // of it at the nape, where the band's rows shorten from skull to neck,
-    // and under the jaw. The bounds sit a little above the measurement, so
-    // a further regression in the unwrap shows.
-    const ANISO_MEDIAN: f32 = 1.6;
-    const ANISO_P95: f32 = 2.9;
+    // value of the mm -> uv map) median 1.34, 95th percentile 2.45 by area;
+    // texel density relative to the mean 0.85 .. 1.20 (5th .. 95th). Most of
+    // the anisotropy is at the nape, where the band's rows shorten from
+    // skull to neck, and under the jaw. The bounds sit a little above the
+    // measurement, so a regression in the unwrap shows.
+    const ANISO_MEDIAN: f32 = 1.45;
+    const ANISO_P95: f32 = 2.65;
     const DENSITY_P05: f32 = 0.8;
-    const DENSITY_P95: f32 = 1.45;
+    const DENSITY_P95: f32 = 1.3;
     let s = stretch(&mesh());
     let mut aniso: Vec<(f32, f32)> = s.iter().map(|&(_, a, w)| (a, w)).collect();
     let mut density: Vec<(f32, f32)> = s.iter().map(|&(d, _, w)| (d, w)).collect();

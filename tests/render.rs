@@ -58,12 +58,7 @@ fn render(name: &str, extra: &[&str]) -> Shot {
         out_s,
     ];
     args.extend_from_slice(extra);
-    let o = run_sample(&args);
-    assert!(
-        o.status.success(),
-        "{name}: skin-sample {args:?} failed:\n{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    run_sample_ok(&args);
     check_against_golden(name, &out);
     let (_, _, pixels) = read_rgb(&out);
     Shot { pixels }

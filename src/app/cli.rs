@@ -18,6 +18,7 @@ usage: skin-sample [OPTIONS]
        skin-sample soak [--help]       a long run: memory, GL errors, drift
        skin-sample startup [--help]    start-up time, phase by phase
        skin-sample plot-profile FILE.png  the diffusion profile and kernels
+       skin-sample face-fit [FILE.obj]  the head's face against the average face
 
   --head FILE.obj        a head to show instead of the built-in one
   --albedo FILE          its colour map (PNG or JPEG); default: from the MTL
@@ -25,6 +26,8 @@ usage: skin-sample [OPTIONS]
   --epidermal FILE       a painted epidermal layer (default: derived)
   --subdermal FILE       a painted sub-dermal layer (default: derived)
   --thickness FILE       its thickness map (R, 255 = 40 mm) for translucency
+  --real-size            keep the --head file's size and place, in mm
+                         (default: centred and scaled to 240 mm tall)
   --model NAME           paper | corrected | preintegrated | sss (default
                          paper); the last two diffuse the light under the
                          skin (docs/MODEL.md, \"Beyond the paper\")
@@ -50,6 +53,8 @@ usage: skin-sample [OPTIONS]
   --startup-report       with --frames: one stderr line of start-up phases
   --write-layers FILE.png  write the head's dermal, epidermal and sub-dermal
                          layers side by side, then exit (no window)
+  --write-head DIR       write the built-in head as OBJ, MTL and PNGs into a
+                         new or empty folder, then exit (no window)
   -h, --help             this text
 ";
 
@@ -78,6 +83,7 @@ pub struct Options {
     pub hud: bool,
     pub vsync: bool,
     pub write_layers: Option<PathBuf>,
+    pub write_head: Option<PathBuf>,
 }
 
 impl Default for Options {
@@ -99,12 +105,14 @@ impl Default for Options {
             hud: true,
             vsync: false,
             write_layers: None,
+            write_head: None,
         }
     }
 }
 
 /// What the command line asks for. The subcommands parse their own
-/// arguments (src/tools/accuracy/mod.rs, src/tools/bench/mod.rs, src/tools/soak/mod.rs, src/tools/plot.rs).
+/// arguments (src/tools/accuracy/mod.rs, src/tools/bench/mod.rs, src/tools/soak/mod.rs, src/tools/plot.rs,
+/// src/tools/face_fit/mod.rs).
 #[derive(Clone, Debug, PartialEq)]
 pub enum Command {
     Run(Box<Options>),
@@ -113,6 +121,7 @@ pub enum Command {
     Bench(Vec<String>),
     Soak(Vec<String>),
     PlotProfile(Vec<String>),
+    FaceFit(Vec<String>),
 }
 
 pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String> {
@@ -122,6 +131,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
         Some("bench") => return Ok(Command::Bench(it.skip(1).collect())),
         Some("soak") => return Ok(Command::Soak(it.skip(1).collect())),
         Some("plot-profile") => return Ok(Command::PlotProfile(it.skip(1).collect())),
+        Some("face-fit") => return Ok(Command::FaceFit(it.skip(1).collect())),
         _ => {}
     }
     let mut o = Options::default();
@@ -136,6 +146,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             "--epidermal" => o.files.epidermal = Some(a.path(name)?),
             "--subdermal" => o.files.subdermal = Some(a.path(name)?),
             "--thickness" => o.files.thickness = Some(a.path(name)?),
+            "--real-size" => o.files.real_size = true,
             "--model" => {
                 let v = a.value(name)?;
                 let look = Look::parse(&v).ok_or_else(|| {
@@ -184,19 +195,24 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             "--no-hud" => o.hud = false,
             "--vsync" => o.vsync = true,
             "--write-layers" => o.write_layers = Some(a.path(name)?),
+            "--write-head" => o.write_head = Some(a.path(name)?),
             other => return Err(a.unknown(other)),
         }
     }
     if o.screenshot.is_some() && o.frames.is_none() {
         return Err("--screenshot: needs --frames N (the last frame is written)".into());
     }
+    if o.write_head.is_some() && o.files.head.is_some() {
+        return Err("--write-head: writes the built-in head (leave out --head)".into());
+    }
     if o.files.head.is_none() {
-        for (name, v) in [
-            ("--albedo", &o.files.albedo),
-            ("--normal", &o.files.normal),
-            ("--thickness", &o.files.thickness),
+        for (name, given) in [
+            ("--albedo", o.files.albedo.is_some()),
+            ("--normal", o.files.normal.is_some()),
+            ("--thickness", o.files.thickness.is_some()),
+            ("--real-size", o.files.real_size),
         ] {
-            if v.is_some() {
+            if given {
                 return Err(format!(
                     "{name}: needs --head (the built-in head has its own)"
                 ));
@@ -290,6 +306,8 @@ mod tests {
             (&["--light", "1,NaN,3"], "--light"),
             (&["--screenshot", "a.png"], "--frames"),
             (&["--albedo", "a.png"], "--head"),
+            (&["--real-size"], "--head"),
+            (&["--write-head", "d", "--head", "a.obj"], "--write-head"),
             (&["--bogus"], "--bogus"),
         ] {
             let e = run(args).unwrap_err();

@@ -27,6 +27,11 @@ pub struct HeadFiles {
     pub epidermal: Option<PathBuf>,
     pub subdermal: Option<PathBuf>,
     pub thickness: Option<PathBuf>,
+    /// Keep the mesh's own size and place, read as millimetres
+    /// (`--real-size`), instead of centring it and scaling it to
+    /// [`mesh::HEAD_HEIGHT_MM`] tall: for a head measured in mm, such as the
+    /// built-in head's export (src/assets/export.rs).
+    pub real_size: bool,
 }
 
 /// The embedded default head, made by build.rs (src/assets/head).
@@ -131,7 +136,9 @@ pub fn user_head_timed(
 ) -> Result<HeadAssets, String> {
     let loaded = obj::load_obj(obj).map_err(|e| e.to_string())?;
     let mut m = loaded.mesh;
-    build::normalize(&mut m);
+    if !o.real_size {
+        build::normalize(&mut m);
+    }
     let mut notes = loaded.notes;
     let load = |p: &Path| images::load_image(p).map_err(|e| e.to_string());
 

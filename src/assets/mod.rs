@@ -6,11 +6,13 @@
 //! - mesh/: the mesh type, its builder and repairs, tangents, curvature.
 //! - head/: the generator of the built-in head (run by build.rs).
 //! - the layers derived from a colour map, the noise texture, the texel
-//!   rasteriser they share, and the embedded default head.
+//!   rasteriser they share, the embedded default head and its export as
+//!   OBJ, MTL and PNGs.
 //!
 //! No GL; uses util only.
 
 pub mod default_head;
+pub mod export;
 pub mod head;
 pub mod import;
 pub mod layers;

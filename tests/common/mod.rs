@@ -56,6 +56,18 @@ pub fn run_sample(args: &[&str]) -> Output {
         .expect("run skin-sample")
 }
 
+/// [`run_sample`], failing the test with the command and its stderr unless
+/// it succeeds.
+pub fn run_sample_ok(args: &[&str]) -> Output {
+    let o = run_sample(args);
+    assert!(
+        o.status.success(),
+        "skin-sample {args:?} failed:\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
 /// A fresh temporary folder for one test.
 pub fn temp_dir(test: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("skin-sample-{test}-{}", std::process::id()));

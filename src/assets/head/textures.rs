@@ -10,7 +10,9 @@
 
 use super::mesh::{Built, Part};
 use super::noise::Noise;
-use super::shape::lip_radius;
+use super::shape::{
+    face_front_z, lid_line_y, lip_radius, mouth_line_y, NOSTRIL_CENTRE_MM, NOSTRIL_RADII_MM, SHAPE,
+};
 use super::thickness::Grid;
 use super::{HeadImage, SEED, THICKNESS_MM_AT_255, THICKNESS_SIZE};
 use glam::{Vec2, Vec3};
@@ -164,6 +166,17 @@ fn blob(p: Vec3, centre: Vec3, radii: Vec3) -> f32 {
     (-((p - centre) / radii).length_squared()).exp()
 }
 
+/// A soft elliptical mask in the face's (x, y): 1 at `centre`.
+fn blob2(q: Vec3, centre: Vec2, radii: Vec2) -> f32 {
+    (-((Vec2::new(q.x, q.y) - centre) / radii).length_squared()).exp()
+}
+
+/// 1 on the face's front, fading to 0 by `depth_mm` behind its midline
+/// profile: keeps the face's regions off the sides and back of the head.
+fn front(p: Vec3, depth_mm: f32) -> f32 {
+    smoothstep(-depth_mm - 10.0, -depth_mm, p.z - face_front_z(p.y))
+}
+
 /// Mirror to the +X side: regions are symmetric.
 fn sym(p: Vec3) -> Vec3 {
     Vec3::new(p.x.abs(), p.y, p.z)
@@ -188,15 +201,41 @@ fn mix(a: Vec3, b: Vec3, t: f32) -> Vec3 {
 const SKIN_LINEAR: Vec3 = Vec3::new(0.69, 0.39, 0.28);
 /// Where the skin flushes: nose, cheeks, ears (linear RGB multiplier).
 const FLUSH: Vec3 = Vec3::new(1.04, 0.70, 0.66);
+/// How dark the seam between the closed lips is, as a multiple of the
+/// colour there.
+const MOUTH_LINE_SHADE: Vec3 = Vec3::new(0.45, 0.33, 0.32);
+/// Half-width of that seam, mm.
+const MOUTH_SEAM_HALF_WIDTH_MM: f32 = 0.6;
+
+/// 1 on the seam between the closed lips, 0 away from it; it fades out
+/// over the last mm before each corner.
+fn mouth_seam(p: Vec3, x: f32) -> f32 {
+    let k = &SHAPE;
+    let d = (p.y - mouth_line_y(x)) / MOUTH_SEAM_HALF_WIDTH_MM;
+    // Nothing to paint elsewhere, and front() is dear at every texel.
+    if d.abs() > 4.0 || x > k.mouth_half_width + 1.0 {
+        return 0.0;
+    }
+    (-d * d).exp()
+        * smoothstep(k.mouth_half_width + 1.0, k.mouth_half_width - 2.0, x)
+        * front(p, 20.0)
+}
+
 /// Vermilion of the lips, linear RGB.
-const LIPS_LINEAR: Vec3 = Vec3::new(0.52, 0.18, 0.15);
+const LIPS_LINEAR: Vec3 = Vec3::new(0.42, 0.15, 0.125);
 /// Eyebrow hair, linear RGB.
 const BROW_LINEAR: Vec3 = Vec3::new(0.09, 0.05, 0.035);
+/// How far the eyebrows' middle is above the eye's centre: on the orbit's
+/// upper rim.
+const BROW_ABOVE_EYE_MM: f32 = 16.0;
+/// Inside the nostrils: the skin in shadow, linear RGB multiplier.
+const NOSTRIL_SHADE: Vec3 = Vec3::new(0.45, 0.32, 0.3);
 /// A shaved beard's shadow: blue-grey, linear RGB multiplier.
-const STUBBLE: Vec3 = Vec3::new(0.80, 0.80, 0.86);
+const STUBBLE: Vec3 = Vec3::new(0.76, 0.76, 0.83);
 
 /// Dermal colour (linear RGB) at a point of the surface.
 fn albedo(noise: &Noise, s: &Sample) -> Vec3 {
+    let k = &SHAPE;
     let p = s.position;
     let q = sym(p);
     let ear = matches!(s.part, Part::EarFront | Part::EarBack);
@@ -209,43 +248,79 @@ fn albedo(noise: &Noise, s: &Sample) -> Vec3 {
         1.0 + 0.07 * mottle,
     );
     // Paler forehead.
-    let forehead = blob(p, Vec3::new(0.0, 58.0, 80.0), Vec3::new(55.0, 30.0, 45.0));
+    let forehead = blob2(
+        q,
+        Vec2::new(0.0, 0.5 * (k.glabella_y + k.trichion_y)),
+        Vec2::new(55.0, 30.0),
+    ) * front(p, 40.0);
     c = mix(c, c * Vec3::new(1.07, 1.1, 1.1), forehead);
     // Flushed nose, cheeks and ears.
-    let nose = blob(p, Vec3::new(0.0, -20.0, 108.0), Vec3::new(17.0, 22.0, 15.0));
-    let cheeks = blob(q, Vec3::new(44.0, -24.0, 66.0), Vec3::new(20.0, 18.0, 22.0));
+    let nose = blob2(
+        q,
+        Vec2::new(0.0, k.pronasale_y + 6.0),
+        Vec2::new(17.0, 22.0),
+    ) * front(p, 25.0);
+    let cheeks = blob2(
+        q,
+        Vec2::new(k.cheekbone_x - 4.0, k.cheekbone_y - 16.0),
+        Vec2::new(20.0, 18.0),
+    ) * front(p, 60.0);
     let ear_skin = if ear {
         0.8
     } else {
         0.6 * blob(q, Vec3::new(68.0, -4.0, -18.0), Vec3::new(10.0, 30.0, 16.0))
     };
     let flush =
-        (0.75 * nose + 0.65 * cheeks + ear_skin).min(1.0) * (0.85 + 0.15 * noise.fbm(p / 4.0, 3));
+        (0.6 * nose + 0.45 * cheeks + ear_skin).min(1.0) * (0.85 + 0.15 * noise.fbm(p / 4.0, 3));
     c = mix(c, c * FLUSH, flush);
-    // Stubble over jaw, chin and upper lip.
-    let beard = smoothstep(-42.0, -52.0, p.y)
+    // A shaved beard's shadow over the jaw, the chin, the upper lip and the
+    // throat, below a line from the nose's wings back to the ear lobes.
+    let cheek_line = k.subnasale_y - 4.0 - 0.25 * (q.x - k.alar_half_width).max(0.0);
+    let beard = smoothstep(cheek_line, cheek_line - 12.0, p.y)
         * smoothstep(-140.0, -118.0, p.y)
         * smoothstep(-5.0, 25.0, p.z)
-        * smoothstep(70.0, 55.0, q.x)
-        + blob(q, Vec3::new(10.0, -43.0, 96.0), Vec3::new(16.0, 4.0, 8.0));
+        * smoothstep(72.0, 58.0, q.x)
+        + blob2(
+            q,
+            Vec2::new(10.0, 0.5 * (k.subnasale_y + k.labrale_superius_y)),
+            Vec2::new(16.0, 4.0),
+        ) * front(p, 20.0);
     let dots = smoothstep(0.45, 0.1, noise.cells(p / 0.7));
     c = mix(c, c * STUBBLE, beard.min(1.0) * (0.55 + 0.45 * dots) * 0.7);
-    // Lips: the vermilion is the front of the two lip volumes.
-    let lip = smoothstep(1.22, 1.05, lip_radius(p)) * smoothstep(70.0, 80.0, p.z);
-    c = mix(c, LIPS_LINEAR, lip * 0.85);
+    // The nostrils' openings: shadowed skin inside the troughs under the
+    // tip, darker toward their middle.
+    let nostril = blob2(
+        q,
+        Vec2::new(NOSTRIL_CENTRE_MM.x, k.subnasale_y + NOSTRIL_CENTRE_MM.y),
+        NOSTRIL_RADII_MM,
+    ) * front(p, 30.0);
+    c = mix(c, c * NOSTRIL_SHADE, nostril);
+    // Lips: the vermilion between its borders.
+    // The vermilion border is sharp on a real face: the colour changes
+    // within a millimetre of it.
+    // The colour fades toward the corners and varies a little across.
+    let lip = smoothstep(1.08, 0.97, lip_radius(p))
+        * front(p, 20.0)
+        * smoothstep(1.0, 0.6, q.x / k.mouth_half_width).max(0.35);
+    c = mix(c, LIPS_LINEAR, lip * (0.55 + 0.1 * noise.fbm(p / 3.0, 2)));
+    // The mouth line: the closed lips' seam is in their own shadow, a
+    // darker line than the groove's 2 mm width on the mesh can give.
+    let seam = mouth_seam(p, q.x);
+    c = mix(c, c * MOUTH_LINE_SHADE, seam);
     // Eyelids: darker, slightly purple skin; the lash line darker still.
-    let lid = blob(q, Vec3::new(31.0, 6.0, 86.0), Vec3::new(13.0, 8.0, 8.0));
+    let lid = blob2(q, Vec2::new(k.eye_x, k.eye_y + 1.5), Vec2::new(13.0, 8.0)) * front(p, 45.0);
     c = mix(c, c * Vec3::new(0.80, 0.68, 0.70), lid);
-    let lash = (-((p.y - 3.5) / 0.9).powi(2)).exp()
-        * smoothstep(15.0, 11.0, (q.x - 31.0).abs())
-        * smoothstep(78.0, 86.0, p.z);
+    let lash = (-((p.y - lid_line_y(q.x) - 0.3) / 0.7).powi(2)).exp()
+        * smoothstep(15.0, 11.0, (q.x - k.eye_x).abs())
+        * front(p, 40.0);
     c = mix(c, Vec3::new(0.05, 0.03, 0.025), lash * 0.9);
-    // Eyebrows: an arch of short hairs along the brow ridge.
-    let brow_y = 23.0 + 4.0 * (1.0 - ((q.x - 28.0) / 20.0).powi(2));
+    // Eyebrows: an arch of short hairs along the orbit's upper rim.
+    let arch = 1.0 - ((q.x - k.eye_x + 3.0) / 20.0).powi(2);
+    let brow_y = k.eye_y + BROW_ABOVE_EYE_MM + 3.0 * arch;
     let brow = (-((p.y - brow_y) / 3.8).powi(2)).exp()
-        * smoothstep(48.0, 40.0, q.x)
-        * smoothstep(7.0, 13.0, q.x)
-        * smoothstep(68.0, 80.0, p.z);
+        * smoothstep(k.eye_x + 17.0, k.eye_x + 9.0, q.x)
+        * smoothstep(k.eye_x - 24.0, k.eye_x - 18.0, q.x)
+        * front(p, 40.0);
     let hairs = 0.5 + 0.5 * noise.value(Vec3::new(p.x * 1.6, p.y * 0.35, p.z * 1.6));
     c = mix(c, BROW_LINEAR, brow * (0.35 + 0.65 * hairs));
     c
@@ -254,39 +329,53 @@ fn albedo(noise: &Noise, s: &Sample) -> Vec3 {
 /// Height of the fine relief above the mesh surface, mm (negative: pits
 /// and grooves).
 fn height(noise: &Noise, s: &Sample) -> f32 {
+    let k = &SHAPE;
     let p = s.position;
     let q = sym(p);
     // Pores: pits at cellular feature points, larger on nose and cheeks
     // (pore density and size, Flament et al. 2015).
-    let oily = blob(p, Vec3::new(0.0, -15.0, 100.0), Vec3::new(40.0, 35.0, 25.0));
+    let oily = blob2(
+        q,
+        Vec2::new(0.0, k.pronasale_y + 13.0),
+        Vec2::new(40.0, 35.0),
+    ) * front(p, 45.0);
     let pore_cell_mm = 1.5 + 0.4 * oily;
     let f1 = noise.cells(p / pore_cell_mm);
-    let mut h = -0.055 * (1.0 + oily) * smoothstep(0.42, 0.05, f1);
+    let mut h = -0.07 * (1.0 + oily) * smoothstep(0.42, 0.05, f1);
     // Fine crisscross micro-relief.
-    h += 0.012 * noise.fbm(p / 0.6, 2);
+    h += 0.016 * noise.fbm(p / 0.6, 2);
     // Forehead lines: wavy horizontal grooves.
-    let forehead = smoothstep(34.0, 44.0, p.y)
-        * smoothstep(84.0, 70.0, p.y)
-        * smoothstep(45.0, 70.0, p.z)
+    let forehead = smoothstep(k.glabella_y + 8.0, k.glabella_y + 18.0, p.y)
+        * smoothstep(k.trichion_y + 4.0, k.trichion_y - 10.0, p.y)
+        * front(p, 30.0)
         * smoothstep(52.0, 30.0, q.x);
     let wave = p.y + 2.0 * (p.x / 23.0).sin() + 1.5 * noise.value(p / 15.0);
     h -= 0.09 * forehead * lines(wave / 8.5, 0.09);
     // Crow's feet: fanning from the outer eye corners.
-    let corner = Vec3::new(46.0, 5.0, 74.0);
-    let d = (Vec2::new(q.x, p.y) - Vec2::new(corner.x, corner.y)).length();
+    let corner = Vec2::new(k.eye_x + 15.0, k.eye_y);
+    let d = (Vec2::new(q.x, p.y) - corner).length();
     let angle = (p.y - corner.y).atan2(q.x - corner.x);
     let crow = smoothstep(3.0, 7.0, d) * smoothstep(22.0, 12.0, d) * smoothstep(0.0, 20.0, p.z);
     h -= 0.07 * crow * lines(angle * 6.0 + 0.03 * d, 0.12);
+    // The line where the closed lids meet.
+    let fissure = (-((p.y - lid_line_y(q.x)) / 0.45).powi(2)).exp()
+        * smoothstep(15.0, 12.0, (q.x - k.eye_x).abs())
+        * front(p, 40.0);
+    h -= 0.3 * fissure;
+    // The seam where the lips meet, sharper than the mesh's groove.
+    h -= 0.25 * mouth_seam(p, q.x);
     // Lip lines: short vertical grooves across the vermilion.
-    let lip = smoothstep(1.2, 1.05, lip_radius(p)) * smoothstep(70.0, 80.0, p.z);
+    let lip = smoothstep(1.05, 0.95, lip_radius(p)) * front(p, 20.0);
     h -= 0.05 * lip * lines(p.x / 1.7 + 0.4 * noise.value(p / 3.0), 0.14);
-    // Nasolabial folds from the nose wings to the mouth corners.
-    let t = ((p.y + 34.0) / -26.0).clamp(0.0, 1.0);
-    let fold_x = 20.0 + 7.0 * t;
+    // Nasolabial folds from the nose wings to past the mouth corners.
+    let top = Vec2::new(k.alar_half_width + 2.0, k.subnasale_y + 4.0);
+    let bottom = Vec2::new(k.mouth_half_width + 5.0, k.stomion_y - 6.0);
+    let t = ((p.y - top.y) / (bottom.y - top.y)).clamp(0.0, 1.0);
+    let fold_x = top.x + (bottom.x - top.x) * t;
     let fold = (-((q.x - fold_x) / 1.6).powi(2)).exp()
-        * smoothstep(-30.0, -36.0, p.y)
-        * smoothstep(-66.0, -58.0, p.y)
-        * smoothstep(60.0, 75.0, p.z);
+        * smoothstep(top.y + 2.0, top.y - 4.0, p.y)
+        * smoothstep(bottom.y - 4.0, bottom.y + 4.0, p.y)
+        * front(p, 35.0);
     h -= 0.25 * fold;
     // Neck rings.
     let neck = smoothstep(-118.0, -135.0, p.y)

@@ -38,10 +38,7 @@ pub struct LoadedObj {
 /// normals and tangents. Texture paths are resolved but not decoded.
 pub fn load_obj(path: &Path) -> Result<LoadedObj, LoadError> {
     let error = |problem: String| LoadError::new(path, problem);
-    let bytes = read_limited(path, MAX_OBJ_BYTES, "OBJ")?;
-    if let Some(kind) = sniff_binary_format(&bytes) {
-        return Err(error(format!("this is {kind}, not an OBJ file")));
-    }
+    let bytes = read_obj_bytes(path)?;
     let obj_dir = path.parent().unwrap_or(Path::new(""));
     let mut cleaned = clean_obj(&bytes).map_err(error)?;
     let mut notes = std::mem::take(&mut cleaned.notes);
@@ -97,6 +94,65 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, LoadError> {
         normal_map,
         notes,
     })
+}
+
+/// An OBJ file's positions in file order, and its faces as triangle fans
+/// over them: no UVs, normals or materials.
+#[derive(Clone, Debug, Default)]
+pub struct Geometry {
+    pub positions: Vec<Vec3>,
+    /// Three a triangle, into `positions`.
+    pub indices: Vec<u32>,
+}
+
+/// Reads only the geometry of an OBJ file, keeping each `v` line's number:
+/// for files whose vertex numbers mean something, such as the MediaPipe
+/// canonical face's landmarks, which [`load_obj`] renumbers (tobj gives
+/// vertices in the order faces first use them). The same repairs as
+/// [`clean_obj`]; a `v` line it could not read stays in place as NaN and
+/// its triangles are dropped.
+pub fn load_geometry(path: &Path) -> Result<Geometry, LoadError> {
+    let error = |problem: String| LoadError::new(path, problem);
+    let bytes = read_obj_bytes(path)?;
+    let cleaned = clean_obj(&bytes).map_err(error)?;
+    // The cleaned lines are plain: `v x y z` with readable numbers or NaN,
+    // `f` corners with absolute, checked 1-based indices, position first.
+    let positions: Vec<Vec3> = cleaned
+        .vertex_lines
+        .lines()
+        .filter_map(|line| line.strip_prefix("v "))
+        .map(|xyz| {
+            let c: Vec<f32> = xyz
+                .split_whitespace()
+                .map(|w| w.parse().unwrap_or(f32::NAN))
+                .collect();
+            match c.as_slice() {
+                [x, y, z] => Vec3::new(*x, *y, *z),
+                _ => Vec3::NAN,
+            }
+        })
+        .collect();
+    let mut indices = Vec::new();
+    for line in cleaned.face_lines.lines() {
+        let Some(corners) = line.strip_prefix("f ") else {
+            continue;
+        };
+        let corners: Vec<u32> = corners
+            .split_whitespace()
+            .filter_map(|c| c.split('/').next()?.parse::<u32>().ok())
+            .map(|i| i - 1)
+            .collect();
+        for k in 1..corners.len().saturating_sub(1) {
+            let t = [corners[0], corners[k], corners[k + 1]];
+            if t.iter().all(|&i| positions[i as usize].is_finite()) {
+                indices.extend(t);
+            }
+        }
+    }
+    if indices.is_empty() {
+        return Err(error("no triangle with readable corners".to_owned()));
+    }
+    Ok(Geometry { positions, indices })
 }
 
 /// What tobj's models add up to, as plain arrays for [`build_mesh`].
@@ -210,6 +266,19 @@ fn read_limited(path: &Path, limit: u64, kind: &str) -> Result<Vec<u8>, LoadErro
     let bytes = fs::read(path).map_err(|e| error(format!("cannot read: {e}")))?;
     if bytes.iter().all(|b| b.is_ascii_whitespace() || *b == 0) {
         return Err(error("empty file".to_owned()));
+    }
+    Ok(bytes)
+}
+
+/// An OBJ file's bytes, within [`MAX_OBJ_BYTES`], refusing the formats
+/// often mistaken for OBJ by name.
+fn read_obj_bytes(path: &Path) -> Result<Vec<u8>, LoadError> {
+    let bytes = read_limited(path, MAX_OBJ_BYTES, "OBJ")?;
+    if let Some(kind) = sniff_binary_format(&bytes) {
+        return Err(LoadError::new(
+            path,
+            format!("this is {kind}, not an OBJ file"),
+        ));
     }
     Ok(bytes)
 }

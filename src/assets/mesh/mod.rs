@@ -2,12 +2,14 @@
 //! derived from one: [`build::build_mesh`] validates and repairs the arrays a
 //! file gave and fills in what it left out (normals, tangents, UVs), then
 //! [`build::normalize`] puts the head at the origin at a real size in
-//! millimetres; tangents.rs and curvature.rs hold the generators.
+//! millimetres; tangents.rs and curvature.rs hold the generators, and
+//! closest.rs finds the point of a mesh nearest a query (the face fit).
 //!
 //! Nothing here panics on bad input: it either repairs and says so in a note,
 //! or returns an error naming the problem.
 
 pub mod build;
+pub mod closest;
 pub mod curvature;
 pub mod tangents;
 
