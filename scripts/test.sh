@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The one test command (README, .ci/run): installs what a fresh Debian or
-# Ubuntu machine lacks, then runs every check: formatting, lints, the unit
-# tests, and the GL tests under one Xvfb (one server for the whole run, so
-# parallel xvfb-run calls cannot race for a display number).
+# Ubuntu machine lacks, then runs every check: formatting, lints, the
+# Windows and macOS builds (checked, not linked), the unit tests, and the GL
+# tests under one Xvfb (one server for the whole run, so parallel xvfb-run
+# calls cannot race for a display number).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -29,6 +30,26 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy -- -D warnings"
 cargo clippy --release --all-targets -- -D warnings
+
+# Only Linux is built and run here. Checking the sample for the other
+# platforms' targets (type-checked, not linked: no SDK needed) catches a
+# change that would break their build; rustup adds the standard libraries.
+# The web build's own code (src/main.rs's web module, the page's file
+# table) is linted for its target too.
+CHECK_TARGETS=(x86_64-pc-windows-gnu x86_64-apple-darwin aarch64-apple-darwin)
+WEB_TARGET=wasm32-unknown-unknown
+for target in "${CHECK_TARGETS[@]}" "$WEB_TARGET"; do
+  if ! rustup target list --installed | grep -qx "$target"; then
+    echo "installing the Rust target $target"
+    rustup target add "$target"
+  fi
+done
+for target in "${CHECK_TARGETS[@]}"; do
+  echo "== cargo check --target $target"
+  cargo check --release --target "$target"
+done
+echo "== cargo clippy --target $WEB_TARGET -- -D warnings"
+cargo clippy --release --target "$WEB_TARGET" --lib --bin skin-sample -- -D warnings
 echo "== cargo test (GL tests under Xvfb)"
 xvfb-run -a -s '-screen 0 1280x720x24' cargo test --release
 

@@ -43,6 +43,26 @@ fn usage_error(msg: &str) -> ! {
     fail(msg)
 }
 
+/// Where the head's files come from: the disk.
+#[cfg(not(target_arch = "wasm32"))]
+fn files() -> skin_sample::assets::import::files::Disk {
+    skin_sample::assets::import::files::Disk
+}
+
+/// ... or the files the page fetched or was given (web/skin_web.js).
+#[cfg(target_arch = "wasm32")]
+fn files() -> web::PageFiles {
+    web::PageFiles
+}
+
+/// A loader's note: stderr, or the browser's console.
+fn note(line: &str) {
+    #[cfg(not(target_arch = "wasm32"))]
+    eprintln!("note: {line}");
+    #[cfg(target_arch = "wasm32")]
+    web::note(&format!("note: {line}"));
+}
+
 /// The arguments, and the WebGL version (used on the web only).
 #[cfg(not(target_arch = "wasm32"))]
 fn arguments() -> (Vec<String>, WebGLVersion) {
@@ -92,9 +112,9 @@ fn main() {
         usage_error(&e);
     }
     phases.mark("arguments");
-    let head = load::head_timed(&opts.files, &mut phases).unwrap_or_else(|e| fail(&e));
-    for note in &head.notes {
-        eprintln!("note: {note}");
+    let head = load::head_from(&opts.files, &files(), &mut phases).unwrap_or_else(|e| fail(&e));
+    for line in &head.notes {
+        note(line);
     }
     #[cfg(not(target_arch = "wasm32"))]
     if let Some(path) = &opts.write_layers {
@@ -127,8 +147,11 @@ fn main() {
 /// the desktop too.
 #[cfg(any(target_arch = "wasm32", test))]
 mod web {
+    use std::path::{Path, PathBuf};
+
     use miniquad::conf::WebGLVersion;
     use skin_sample::app::cli::Options;
+    use skin_sample::assets::import::files::{self, Entry, Files};
 
     /// Query keys that are options without a value (`?still` or `?still=1`).
     const FLAGS: [&str; 5] = ["still", "no-hud", "vsync", "hdr", "no-translucency"];
@@ -210,17 +233,74 @@ mod web {
         (args, version)
     }
 
-    /// What the web build cannot do: files and screenshots.
+    /// What the web build cannot do: write files.
     pub fn check_options(o: &Options) -> Result<(), String> {
-        if o.files != skin_sample::assets::load::HeadFiles::default() {
-            return Err("--head and the texture options: the web build shows the \
-                        built-in head (it reads no files)"
-                .into());
-        }
         if o.screenshot.is_some() {
             return Err("--screenshot: desktop only (on the web, screenshot the canvas)".into());
         }
+        if o.write_layers.is_some() {
+            return Err("--write-layers: desktop only (the page writes no files)".into());
+        }
         Ok(())
+    }
+
+    /// The files web/skin_web.js holds: those it fetched before the wasm
+    /// started (`?head=` and what it names, the texture options) or was
+    /// given by a drop, under the paths the query names them by. Read
+    /// through imports, on demand; paths are compared after
+    /// [`files::lexical`], as the page does.
+    pub struct PageFiles;
+
+    /// What `skin_web_file_size` answers for a file the page does not hold.
+    const NOT_HELD: f64 = -1.0;
+    /// ... for a fetch that failed without an HTTP status (network error).
+    const FETCH_FAILED: f64 = -2.0;
+
+    impl PageFiles {
+        fn key(path: &Path) -> String {
+            files::lexical(path).to_string_lossy().into_owned()
+        }
+
+        /// Bytes of the file, or the page's answer for one it lacks (see
+        /// [`NOT_HELD`]; below -99: minus the HTTP status the server gave).
+        fn size(path: &Path) -> Result<u64, f64> {
+            let size = page_file_size(&Self::key(path));
+            if size >= 0.0 {
+                Ok(size as u64)
+            } else {
+                Err(size)
+            }
+        }
+    }
+
+    impl Files for PageFiles {
+        fn entry(&self, path: &Path) -> Result<Entry, String> {
+            match Self::size(path) {
+                Ok(size) => Ok(Entry::File(size)),
+                Err(answer) if answer == NOT_HELD => Err("cannot open: not among the files \
+                                                          the page fetched or was given"
+                    .into()),
+                Err(answer) if answer == FETCH_FAILED => Err("cannot open: the page could \
+                                                              not fetch it (network error)"
+                    .into()),
+                Err(status) => Err(format!("cannot open: the server answered HTTP {}", -status)),
+            }
+        }
+
+        fn read(&self, path: &Path) -> Result<Vec<u8>, String> {
+            let size = Self::size(path)
+                .map_err(|_| "cannot read: the page no longer holds it".to_owned())?;
+            Ok(page_file_read(&Self::key(path), size as usize))
+        }
+
+        fn list(&self, dir: &Path) -> Vec<PathBuf> {
+            let dir = files::lexical(dir);
+            page_file_names()
+                .lines()
+                .map(PathBuf::from)
+                .filter(|p| p.parent().unwrap_or(Path::new("")) == dir)
+                .collect()
+        }
     }
 
     /// The version of web/skin_web.js this build expects: miniquad's
@@ -228,7 +308,7 @@ mod web {
     #[cfg(target_arch = "wasm32")]
     #[no_mangle]
     pub extern "C" fn skin_web_crate_version() -> u32 {
-        1
+        2
     }
 
     #[cfg(target_arch = "wasm32")]
@@ -237,6 +317,60 @@ mod web {
         fn skin_web_query_write(dst: *mut u8, len: usize);
         fn skin_web_has_webgl2() -> bool;
         fn skin_web_error(msg: *const u8, len: usize);
+        fn skin_web_note(msg: *const u8, len: usize);
+        fn skin_web_file_size(name: *const u8, name_len: usize) -> f64;
+        fn skin_web_file_read(name: *const u8, name_len: usize, dst: *mut u8, len: usize);
+        fn skin_web_file_names_len() -> usize;
+        fn skin_web_file_names_write(dst: *mut u8, len: usize);
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn page_file_size(key: &str) -> f64 {
+        // SAFETY: the import only reads the name's bytes.
+        unsafe { skin_web_file_size(key.as_ptr(), key.len()) }
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn page_file_read(key: &str, size: usize) -> Vec<u8> {
+        let mut buf = vec![0u8; size];
+        // SAFETY: the import writes at most `size` bytes into the buffer.
+        unsafe { skin_web_file_read(key.as_ptr(), key.len(), buf.as_mut_ptr(), size) };
+        buf
+    }
+
+    /// The held files' paths, one a line.
+    #[cfg(target_arch = "wasm32")]
+    fn page_file_names() -> String {
+        // SAFETY: the import writes exactly `len` bytes into the buffer.
+        unsafe {
+            let len = skin_web_file_names_len();
+            let mut buf = vec![0u8; len];
+            skin_web_file_names_write(buf.as_mut_ptr(), len);
+            String::from_utf8_lossy(&buf).into_owned()
+        }
+    }
+
+    /// The desktop tests: a page that holds no files.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn page_file_size(_: &str) -> f64 {
+        NOT_HELD
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn page_file_read(_: &str, _: usize) -> Vec<u8> {
+        Vec::new()
+    }
+
+    #[cfg(not(target_arch = "wasm32"))]
+    fn page_file_names() -> String {
+        String::new()
+    }
+
+    /// console.log.
+    #[cfg(target_arch = "wasm32")]
+    pub fn note(msg: &str) {
+        // SAFETY: the import copies the bytes before returning.
+        unsafe { skin_web_note(msg.as_ptr(), msg.len()) }
     }
 
     /// The page URL's query string (`location.search`).
@@ -313,8 +447,8 @@ mod web {
         }
 
         #[test]
-        fn files_and_screenshots_are_refused() {
-            for q in ["?head=a.obj", "?frames=1&screenshot=a.png"] {
+        fn writing_files_is_refused_and_reading_them_is_not() {
+            for q in ["?write-layers=a.png", "?frames=1&screenshot=a.png"] {
                 let Ok(skin_sample::app::cli::Command::Run(o)) =
                     skin_sample::app::cli::parse(arguments(q).0)
                 else {
@@ -323,6 +457,14 @@ mod web {
                 assert!(check_options(&o).is_err(), "{q}");
             }
             assert!(check_options(&Options::default()).is_ok());
+            let Ok(skin_sample::app::cli::Command::Run(o)) = skin_sample::app::cli::parse(
+                arguments("?head=heads/a.glb&albedo=heads/a.png&units=cm").0,
+            ) else {
+                panic!("?head=: not a run");
+            };
+            assert!(check_options(&o).is_ok());
+            let e = PageFiles.entry(Path::new("heads/a.glb")).unwrap_err();
+            assert!(e.contains("not among the files the page"), "{e}");
         }
 
         #[test]

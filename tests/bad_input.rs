@@ -817,3 +817,42 @@ fn fallback_textures_are_valid() {
         skin_sample::assets::import::images::NEUTRAL_SKIN_SRGB.to_vec()
     );
 }
+
+/// Windows tools start a UTF-8 text file with a byte order mark. Before the
+/// first `v` it would hide that vertex (and every face using it).
+#[test]
+fn a_byte_order_mark_before_the_first_vertex_is_skipped() {
+    let dir = scratch_dir("bom-obj");
+    let obj = dir.join("a.obj");
+    std::fs::write(&obj, format!("\u{feff}{SQUARE}")).unwrap();
+    let loaded = load_obj(&obj).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(loaded.mesh.triangle_count(), 2, "{:#?}", loaded.notes);
+    assert!(loaded.notes.is_empty(), "{:#?}", loaded.notes);
+    let _ = std::fs::remove_dir_all(dir);
+}
+
+/// ... and before an MTL's first `newmtl`, the material and its maps.
+#[test]
+fn a_byte_order_mark_before_the_first_material_is_skipped() {
+    let dir = scratch_dir("bom-mtl");
+    std::fs::write(
+        dir.join("a.obj"),
+        format!("mtllib skin.mtl\nusemtl skin\n{SQUARE}"),
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("skin.mtl"),
+        "\u{feff}newmtl skin\nmap_Kd skin.png\n",
+    )
+    .unwrap();
+    std::fs::write(
+        dir.join("skin.png"),
+        png_bytes(image::DynamicImage::new_rgba8(1, 1)),
+    )
+    .unwrap();
+    let loaded = load_obj(&dir.join("a.obj")).unwrap_or_else(|e| panic!("{e}"));
+    let albedo = loaded.albedo.as_ref().expect("the material's map_Kd");
+    assert!(albedo.ends_with("skin.png"), "{}", albedo.display());
+    assert!(loaded.notes.is_empty(), "{:#?}", loaded.notes);
+    let _ = std::fs::remove_dir_all(dir);
+}

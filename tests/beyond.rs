@@ -644,9 +644,9 @@ fn back_lit_ear_of_a_loaded_head_through_the_depth_map() {
         "--head",
         obj,
         "--camera",
-        "1.4,0.1,380",
+        "1.4,0.1,420",
         "--light",
-        "2.9,0.1,300",
+        "2.9,0.1,475",
         "--model",
         "sss",
         "--hdr",
@@ -670,10 +670,12 @@ fn back_lit_ear_of_a_loaded_head_through_the_depth_map() {
     }
     let mean = rise.map(|r| r / n.max(1) as f64);
     eprintln!("depth map: {n} pixels changed, mean rise {mean:?}, box x {x0}-{x1} y {y0}-{y1}");
-    // Measured at 320x180: 52 pixels, red +16.1, green +4.3, blue +4.2 LSB,
-    // all inside the ear (x 156-170, y 49-76; 400x300: 157 pixels, red
-    // +15.3, green +4.1). Bounds: at least 20 pixels, red at least 5 LSB and
-    // twice green, and a box no larger than an ear.
+    // Measured at 320x180, the head at its real size (150 mm broad): 54
+    // pixels, red +15.9, green +6.5, blue +6.4 LSB, all on the ear's rim
+    // (x 170-180, y 92-125). The light stands 475 mm off, outside the bust's
+    // bounding sphere (a radius of about 305 mm), or there is no depth map
+    // at all. Bounds: at least 20 pixels, red at least 5 LSB and twice
+    // green, and a box no larger than an ear.
     assert!(n >= 20, "only {n} pixels changed; {}", on.path.display());
     assert!(
         mean[0] >= 5.0 && mean[0] >= 2.0 * mean[1],

@@ -59,6 +59,9 @@ fn bad_files_exit_1_with_one_line_naming_the_file() {
     write("truncated.png", &png[..png.len() / 2]);
     write("truncated.jpg", b"\xff\xd8\xff");
     write("exists.png", &png);
+    // A GLB header that claims 255 bytes, and a glTF that is an array.
+    write("truncated.glb", b"glTF\x02\0\0\0\xff\0\0\0");
+    write("array.gltf", b"[1, 2]");
 
     let (missing, png_obj, empty) = (p("missing.obj"), p("png.obj"), p("empty.obj"));
     let (good, text, trunc, jpg) = (
@@ -68,6 +71,7 @@ fn bad_files_exit_1_with_one_line_naming_the_file() {
         p("truncated.jpg"),
     );
     let exists = p("exists.png");
+    let (glb, gltf) = (p("truncated.glb"), p("array.gltf"));
     for (args, needle) in [
         (vec!["--head", &missing], missing.as_str()),
         (
@@ -90,6 +94,14 @@ fn bad_files_exit_1_with_one_line_naming_the_file() {
             vec!["--frames", "1", "--screenshot", &exists],
             "already exists",
         ),
+        (
+            vec!["--head", &glb],
+            "truncated: the GLB header says 255 bytes, the file has 12",
+        ),
+        (
+            vec!["--head", &gltf],
+            "neither the GLB magic 'glTF' nor a JSON object",
+        ),
     ] {
         expect_one_line(&args, 1, needle);
     }
@@ -106,6 +118,8 @@ fn option_mistakes_exit_2_with_one_line_naming_the_option() {
         (&["--model", "pbr"], "--model"),
         (&["--camera", "1,nan,3"], "--camera"),
         (&["--glsl", "450"], "--glsl"),
+        (&["--head", "h.obj", "--units", "ft"], "--units"),
+        (&["--head", "h.obj", "--flip-v", "maybe"], "--flip-v"),
         (&["--bogus"], "--bogus"),
         (&["--screenshot", "x.png"], "--frames"),
     ] {

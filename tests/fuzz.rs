@@ -1,6 +1,7 @@
-//! The fuzz run over mesh import and tangent generation (docs/ROBUSTNESS.md), bounded
-//! in time, plus every input a fuzz run ever failed on, kept as a
-//! regression test (tests/fuzz_regressions/).
+//! The fuzz run over mesh import (OBJ and glTF), the JSON reader and
+//! tangent generation (docs/ROBUSTNESS.md), bounded in time, plus every
+//! input a fuzz run ever failed on, kept as a regression test
+//! (tests/fuzz_regressions/).
 //!
 //! Why proptest and not cargo-fuzz: cargo-fuzz needs a nightly toolchain and
 //! libFuzzer, and compiling them takes minutes on the 2-core CI machine,
@@ -23,14 +24,20 @@ use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
 
+use common::gltf::{base64, glb, quad_bin, quad_json, Rng, QUAD_JSON};
 use glam::{Vec2, Vec3};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, RngAlgorithm, TestCaseError, TestRng, TestRunner};
+use skin_sample::assets::import::files::Table;
+use skin_sample::assets::import::gltf::{parse_with, GltfHead, Limits};
 use skin_sample::assets::import::images::decode_image;
 use skin_sample::assets::import::obj::load_obj;
 use skin_sample::assets::load::HeadFiles as SourceFiles;
 use skin_sample::assets::mesh::build::build_mesh;
 use skin_sample::assets::mesh::tangents::{generate_normals, generate_tangents};
+use skin_sample::util::clock::Clock;
+use skin_sample::util::json::{self, Value};
+use skin_sample::util::phases::Phases;
 
 /// Seconds per target when SKIN_FUZZ_SECONDS is not set: short enough for
 /// every `cargo test`, long enough for a few thousand files.
@@ -454,11 +461,465 @@ fn fuzz_mesh_and_tangents() {
     );
 }
 
+// ------------------------------------------------------------------ glTF
+
+/// A case slower than this counts as a hang: the Lee Perry-Smith GLB takes
+/// about 20 ms through the whole head path in a release build.
+const CASE_TIMEOUT: Duration = Duration::from_secs(2);
+
+/// Numbers that stress bounds checks when they replace one in the JSON.
+const HOSTILE_NUMBERS: [&str; 14] = [
+    "0",
+    "1",
+    "-1",
+    "3",
+    "65535",
+    "4294967295",
+    "4294967296",
+    "9007199254740993",
+    "18446744073709551616",
+    "1e308",
+    "0.5",
+    "-0",
+    "99999999",
+    "12000001",
+];
+
+/// Strings that change an accessor, a mode or a uri when they replace one.
+const HOSTILE_STRINGS: [&str; 9] = [
+    "\"VEC2\"",
+    "\"SCALAR\"",
+    "\"MAT4\"",
+    "\"\"",
+    "\"data:application/octet-stream;base64,AAAA\"",
+    "\"data:,x\"",
+    "\"../../x.bin\"",
+    "null",
+    "[]",
+];
+
+/// A glTF seed: its JSON and BIN kept apart, so that mutations can edit the
+/// JSON and rebuild consistent chunk lengths, or edit the raw bytes.
+struct GltfSeed {
+    name: &'static str,
+    json: String,
+    bin: Option<Vec<u8>>,
+    /// Written as a .gltf (JSON alone) rather than as a GLB.
+    text: bool,
+    /// Files beside it, by name.
+    files: Vec<(&'static str, Vec<u8>)>,
+    /// The real files, a hundred times slower to read than the crafted ones.
+    big: bool,
+}
+
+impl GltfSeed {
+    fn bytes(&self, json: &str) -> Vec<u8> {
+        if self.text {
+            json.as_bytes().to_vec()
+        } else {
+            glb(json, self.bin.as_deref())
+        }
+    }
+
+    fn file_name(&self) -> &'static str {
+        if self.text {
+            "h.gltf"
+        } else {
+            "h.glb"
+        }
+    }
+}
+
+/// The crafted quad (GLB, .gltf with data: URIs, a sparse strip), and the
+/// Lee Perry-Smith GLB and Suzanne .gltf from ../shared/heads when there.
+fn gltf_seeds() -> Vec<GltfSeed> {
+    let albedo = png(image::DynamicImage::new_rgba8(2, 2));
+    let quad_files = vec![("albedo map.png", albedo.clone())];
+    let mut seeds = vec![
+        GltfSeed {
+            name: "quad.glb",
+            json: quad_json(),
+            bin: Some(quad_bin()),
+            text: false,
+            files: quad_files.clone(),
+            big: false,
+        },
+        GltfSeed {
+            name: "quad.gltf",
+            json: QUAD_JSON.replace(
+                " BUFFER",
+                &format!(
+                    ", \"uri\": \"data:application/octet-stream;base64,{}\"",
+                    base64(&quad_bin())
+                ),
+            ),
+            bin: None,
+            text: true,
+            files: quad_files.clone(),
+            big: false,
+        },
+        GltfSeed {
+            name: "quad-sparse-strip.glb",
+            json: quad_json()
+                .replace("\"indices\": 3,", "\"indices\": 3, \"mode\": 5,")
+                .replace(
+                    "\"count\": 4, \"type\": \"VEC3\"}",
+                    "\"count\": 4, \"type\": \"VEC3\", \"sparse\": {\"count\": 1, \
+                     \"indices\": {\"bufferView\": 3, \"componentType\": 5121}, \
+                     \"values\": {\"bufferView\": 0}}}",
+                ),
+            bin: Some(quad_bin()),
+            text: false,
+            files: quad_files,
+            big: false,
+        },
+    ];
+    let heads = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/heads");
+    match std::fs::read(heads.join("lee_perry_smith/original/LeePerrySmith.glb")) {
+        Ok(bytes) => {
+            let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+            let json = String::from_utf8(bytes[20..20 + json_len].to_vec()).unwrap();
+            let bin = bytes[20 + json_len + 8..].to_vec();
+            seeds.push(GltfSeed {
+                name: "LeePerrySmith.glb",
+                json,
+                bin: Some(bin),
+                text: false,
+                files: Vec::new(),
+                big: true,
+            });
+        }
+        Err(_) => eprintln!("note: the Lee Perry-Smith GLB is absent: not fuzzed"),
+    }
+    let suzanne = heads.join("suzanne/original");
+    match (
+        std::fs::read_to_string(suzanne.join("Suzanne.gltf")),
+        std::fs::read(suzanne.join("Suzanne.bin")),
+    ) {
+        (Ok(json), Ok(bin)) => seeds.push(GltfSeed {
+            name: "Suzanne.gltf",
+            json,
+            bin: None,
+            text: true,
+            files: vec![("Suzanne.bin", bin), ("Suzanne_BaseColor.png", albedo)],
+            big: true,
+        }),
+        _ => eprintln!("note: Suzanne's .gltf is absent: not fuzzed"),
+    }
+    seeds
+}
+
+/// One mutated file from `seed`, and what was done to it.
+fn mutate_gltf(seed: &GltfSeed, rng: &mut Rng) -> (Vec<u8>, String) {
+    match rng.below(8) {
+        0 => {
+            // Replace a number in the JSON.
+            let json = &seed.json;
+            let starts: Vec<usize> = json
+                .char_indices()
+                .filter(|&(i, c)| {
+                    c.is_ascii_digit() && (i == 0 || !json.as_bytes()[i - 1].is_ascii_digit())
+                })
+                .map(|(i, _)| i)
+                .collect();
+            let at = starts[rng.below(starts.len())];
+            let end = json[at..]
+                .find(|c: char| !(c.is_ascii_digit() || c == '.' || c == 'e' || c == '-'))
+                .map_or(json.len(), |e| at + e);
+            let number = HOSTILE_NUMBERS[rng.below(HOSTILE_NUMBERS.len())];
+            let edited = format!("{}{number}{}", &json[..at], &json[end..]);
+            (seed.bytes(&edited), format!("number at {at} -> {number}"))
+        }
+        1 => {
+            // Replace a string value (or a whole value) in the JSON.
+            let json = &seed.json;
+            let quotes: Vec<usize> = json.match_indices(": \"").map(|(i, _)| i + 2).collect();
+            let quotes = if quotes.is_empty() {
+                json.match_indices(":\"").map(|(i, _)| i + 1).collect()
+            } else {
+                quotes
+            };
+            if quotes.is_empty() {
+                return (seed.bytes(json), "unchanged".to_owned());
+            }
+            let at = quotes[rng.below(quotes.len())];
+            let end = json[at + 1..].find('"').map_or(json.len(), |e| at + e + 2);
+            let value = HOSTILE_STRINGS[rng.below(HOSTILE_STRINGS.len())];
+            let edited = format!("{}{value}{}", &json[..at], &json[end..]);
+            (seed.bytes(&edited), format!("string at {at} -> {value}"))
+        }
+        2 => {
+            // Delete a stretch of the JSON (a member, a bracket, half a key).
+            let json = seed.json.as_bytes();
+            let at = rng.below(json.len());
+            let len = 1 + rng.below(40);
+            let mut edited = json[..at].to_vec();
+            edited.extend_from_slice(&json[(at + len).min(json.len())..]);
+            let edited = String::from_utf8_lossy(&edited).into_owned();
+            (seed.bytes(&edited), format!("JSON cut {at}+{len}"))
+        }
+        3 => {
+            // Bit flips anywhere.
+            let mut bytes = seed.bytes(&seed.json);
+            let flips = 1 + rng.below(8);
+            for _ in 0..flips {
+                let at = rng.below(bytes.len());
+                bytes[at] ^= 1 << rng.below(8);
+            }
+            (bytes, format!("{flips} bit flips"))
+        }
+        4 => {
+            // Truncation.
+            let bytes = seed.bytes(&seed.json);
+            let at = rng.below(bytes.len());
+            (bytes[..at].to_vec(), format!("truncated at {at}"))
+        }
+        5 if !seed.text => {
+            // A length field: the header's, or a chunk's.
+            let mut bytes = seed.bytes(&seed.json);
+            let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+            let fields = [8, 12, 20 + json_len];
+            let field = fields[rng.below(fields.len())];
+            let old = u32::from_le_bytes(bytes[field..field + 4].try_into().unwrap());
+            let new = match rng.below(6) {
+                0 => 0,
+                1 => old.wrapping_add(1 + rng.below(8) as u32),
+                2 => old.wrapping_sub(1 + rng.below(8) as u32),
+                3 => u32::MAX,
+                4 => 0x7FFF_FFFF,
+                _ => rng.next() as u32,
+            };
+            bytes[field..field + 4].copy_from_slice(&new.to_le_bytes());
+            (bytes, format!("length at {field}: {old} -> {new}"))
+        }
+        6 => {
+            // Random bytes over a stretch.
+            let mut bytes = seed.bytes(&seed.json);
+            let at = rng.below(bytes.len());
+            let len = 1 + rng.below(16);
+            for b in bytes.iter_mut().skip(at).take(len) {
+                *b = rng.next() as u8;
+            }
+            (bytes, format!("random bytes {at}+{len}"))
+        }
+        _ => {
+            // Splice: a stretch copied over another.
+            let mut bytes = seed.bytes(&seed.json);
+            let from = rng.below(bytes.len());
+            let to = rng.below(bytes.len());
+            let len = (1 + rng.below(64))
+                .min(bytes.len() - from)
+                .min(bytes.len() - to);
+            let piece = bytes[from..from + len].to_vec();
+            bytes[to..to + len].copy_from_slice(&piece);
+            (bytes, format!("splice {from}+{len} -> {to}"))
+        }
+    }
+}
+
+/// What the reader gives must be sound: every index in range, the arrays
+/// paired one to one.
+fn check_gltf(head: &GltfHead) -> Result<(), TestCaseError> {
+    let n = head.positions.len();
+    prop_assert!(!head.indices.is_empty() && head.indices.len().is_multiple_of(3));
+    prop_assert!(head.indices.iter().all(|&i| (i as usize) < n));
+    prop_assert!(head.normals.as_ref().is_none_or(|v| v.len() == n));
+    prop_assert!(head.uvs.as_ref().is_none_or(|v| v.len() == n));
+    prop_assert!(head.notes.iter().all(|l| !l.contains('\n')));
+    Ok(())
+}
+
+/// The reader alone, then the whole `--head` path from a table of files in
+/// memory (as the web page hands them over): the mesh repaired and fitted,
+/// the textures decoded, the layers derived. Each loads soundly or fails
+/// with one line naming the file, within [`CASE_TIMEOUT`].
+#[test]
+fn fuzz_gltf_import() {
+    let seeds = gltf_seeds();
+    let (big, small): (Vec<usize>, Vec<usize>) = (0..seeds.len()).partition(|&i| seeds[i].big);
+    // The real files a fifth of the time, so they get a share of the cases
+    // without taking most of the budget.
+    let pick = move |choice: u8, k: usize| {
+        if !big.is_empty() && choice.is_multiple_of(5) {
+            big[k % big.len()]
+        } else {
+            small[k % small.len()]
+        }
+    };
+    let seeds = &seeds;
+    fuzz(
+        "gltf_import",
+        (any::<u8>(), any::<usize>(), any::<u64>()),
+        |&(c, k, seed)| {
+            let s = &seeds[pick(c, k)];
+            let (bytes, what) = mutate_gltf(s, &mut Rng(seed | 1));
+            format!("{} ({what}), {} bytes:\n{bytes:02x?}", s.name, bytes.len())
+        },
+        |&(c, k, seed)| {
+            let s = &seeds[pick(c, k)];
+            let (bytes, what) = mutate_gltf(s, &mut Rng(seed | 1));
+            let start = Instant::now();
+            let resolve = |uri: &str| match s.files.iter().find(|(name, _)| *name == uri) {
+                Some((_, bytes)) => Ok(bytes.clone()),
+                None => Err(format!("no file '{uri}' in the fuzz run")),
+            };
+            match parse_with(&bytes, &resolve, &Limits::DEFAULT) {
+                Ok(head) => check_gltf(&head)?,
+                Err(e) => prop_assert!(!e.is_empty() && !e.contains('\n'), "{}", e),
+            }
+            let mut table = Table::new();
+            let dir = Path::new("fuzz");
+            table.insert(dir.join(s.file_name()), bytes);
+            for (name, file) in &s.files {
+                table.insert(dir.join(name), file.clone());
+            }
+            let result = skin_sample::assets::load::user_head_from(
+                &table,
+                &dir.join(s.file_name()),
+                &SourceFiles::default(),
+                &mut Phases::new(Clock::start()),
+            );
+            match result {
+                Ok(head) => check_mesh(&head.mesh)?,
+                Err(e) => one_line_naming(&e, dir)?,
+            }
+            let took = start.elapsed();
+            prop_assert!(
+                took < CASE_TIMEOUT,
+                "{} ({}): {:?}, a hang",
+                s.name,
+                what,
+                took
+            );
+            Ok(())
+        },
+    );
+}
+
+/// `value` as JSON text, for the round trip.
+fn write_json(value: &Value, out: &mut String) {
+    match value {
+        Value::Null => out.push_str("null"),
+        Value::Bool(b) => out.push_str(if *b { "true" } else { "false" }),
+        // Debug prints the shortest text that reads back to the same f64.
+        Value::Number(x) => out.push_str(&format!("{x:?}")),
+        Value::String(s) => out.push_str(&json::string(s)),
+        Value::Array(items) => {
+            out.push('[');
+            for (i, item) in items.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                write_json(item, out);
+            }
+            out.push(']');
+        }
+        Value::Object(members) => {
+            out.push('{');
+            for (i, (key, item)) in members.iter().enumerate() {
+                if i > 0 {
+                    out.push(',');
+                }
+                out.push_str(&json::string(key));
+                out.push(':');
+                write_json(item, out);
+            }
+            out.push('}');
+        }
+    }
+}
+
+/// Pieces of JSON syntax that, inserted anywhere, make near misses.
+const JSON_TOKENS: [&[u8]; 24] = [
+    b"\"",
+    b"\\",
+    b"\\u",
+    b"\\uD800",
+    b"\\uDC00",
+    b"\\uD83D\\uDE00",
+    b",",
+    b":",
+    b"[",
+    b"]",
+    b"{",
+    b"}",
+    b"-",
+    b"01",
+    b".",
+    b"e+",
+    b"1e400",
+    b"tru",
+    b"\x00",
+    b"\x1f",
+    b"\xff",
+    b"\xed\xa0\x80",
+    b"\xef\xbb\xbf",
+    b"NaN",
+];
+
+/// The JSON reader (glTF documents, the tools' own lines): mutated text
+/// parses or fails with one line at a byte offset inside the text; what
+/// parses, written back, parses to the same value.
+#[test]
+fn fuzz_json() {
+    let texts = vec![
+        quad_json().into_bytes(),
+        br#"{"a":[1,-2.5e3,"x\u00e9\ud83d\ude00",true,null,{}],"b":"","c":[[[]]]}"#.to_vec(),
+    ];
+    let edits =
+        proptest::collection::vec((any::<usize>(), 0u8..3, any::<usize>(), any::<u8>()), 1..4);
+    let texts = &texts;
+    let mutated = move |(t, edits): &(usize, Vec<(usize, u8, usize, u8)>)| {
+        let mut text = texts[t % texts.len()].clone();
+        for &(at, op, k, b) in edits {
+            let at = at % (text.len() + 1);
+            match op {
+                0 => {
+                    let token = JSON_TOKENS[k % JSON_TOKENS.len()];
+                    text.splice(at..at, token.iter().copied());
+                }
+                1 => {
+                    let end = (at + 1 + k % 5).min(text.len());
+                    text.drain(at.min(end)..end);
+                }
+                _ => {
+                    if let Some(c) = text.get_mut(at) {
+                        *c = b;
+                    }
+                }
+            }
+        }
+        text
+    };
+    fuzz(
+        "json",
+        (any::<usize>(), edits),
+        |case| String::from_utf8_lossy(&mutated(case)).into_owned(),
+        |case| {
+            let text = mutated(case);
+            match json::parse(&text) {
+                Ok(value) => {
+                    let mut again = String::new();
+                    write_json(&value, &mut again);
+                    let back = json::parse(again.as_bytes());
+                    prop_assert_eq!(back.as_ref(), Ok(&value));
+                }
+                Err(e) => {
+                    prop_assert!(e.offset <= text.len());
+                    prop_assert!(!e.to_string().contains('\n'), "{}", e);
+                }
+            }
+            Ok(())
+        },
+    );
+}
+
 // ------------------------------------------------------------ regressions
 
 /// Every file in tests/fuzz_regressions/: an input that once made the
 /// loader panic or return something unsound. By extension: .obj through
-/// load_obj (its .mtl siblings come along), .png/.jpg through the decoder.
+/// load_obj (its .mtl siblings come along), .glb/.gltf through the head
+/// path, .png/.jpg through the decoder.
 #[test]
 fn fuzz_regressions_stay_fixed() {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/fuzz_regressions");
@@ -488,6 +949,16 @@ fn fuzz_regressions_stay_fixed() {
                 .unwrap_or_else(|_| panic!("{name}: user_head panicked"));
                 if let Err(e) = r {
                     assert!(!e.contains('\n'), "{e}");
+                }
+            }
+            "glb" | "gltf" => {
+                let r = catch_unwind(|| {
+                    skin_sample::assets::load::user_head(&path, &SourceFiles::default())
+                })
+                .unwrap_or_else(|_| panic!("{name}: user_head panicked"));
+                match r {
+                    Ok(head) => check_mesh(&head.mesh).unwrap_or_else(|e| panic!("{name}: {e}")),
+                    Err(e) => assert!(e.starts_with(&name) && !e.contains('\n'), "{e}"),
                 }
             }
             "png" | "jpg" => {

@@ -9,10 +9,11 @@ use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 use std::time::Instant;
 
+use glam::Vec3;
 use skin_sample::assets::import::images::{load_image, looks_like_normal_map};
 use skin_sample::assets::import::obj::{load_obj, LoadedObj};
-use skin_sample::assets::mesh::build::normalize;
-use skin_sample::assets::mesh::HEAD_HEIGHT_MM;
+use skin_sample::assets::load::{user_head, HeadFiles};
+use skin_sample::assets::mesh::fit::{self, HEAD_BREADTH_MM};
 
 /// Unit length and orthogonality of normals and tangents. The generators
 /// normalise in f32 (a few ulps off); OBJ normals are given to 6 decimals,
@@ -20,8 +21,17 @@ use skin_sample::assets::mesh::HEAD_HEIGHT_MM;
 /// with a wide margin.
 const FRAME_TOLERANCE: f32 = 1e-4;
 
-/// Height after normalize, in mm: f32 rounding of a 240 mm box.
-const HEIGHT_TOLERANCE_MM: f32 = 1e-3;
+/// The size check's own measure of a loaded head's skull breadth: the X
+/// extent of the vertices this far below the crown, in mm. On a head of
+/// real size that band lies above the ears (they start about 95 mm down on
+/// the Lee Perry-Smith scan); on one too small it takes in the ears.
+const BREADTH_BAND_MM: (f32, f32) = (40.0, 80.0);
+
+/// How far that breadth may be from [`HEAD_BREADTH_MM`]: adults' heads
+/// vary by about 4% (one standard deviation, Pheasant's table), so 10%
+/// tells a head of real size from one scaled by its bust's bounding box
+/// (37% too small).
+const BREADTH_TOLERANCE: f32 = 0.10;
 
 struct HeadSet {
     obj: &'static str,
@@ -170,29 +180,118 @@ fn every_head_has_orthonormal_finite_frames() {
     }
 }
 
+/// The skull's breadth as [`BREADTH_BAND_MM`] says, from the vertices.
+fn band_breadth(positions: &[Vec3]) -> f32 {
+    let crown = positions.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let (lo, hi) = positions
+        .iter()
+        .filter(|p| (BREADTH_BAND_MM.0..=BREADTH_BAND_MM.1).contains(&(crown - p.y)))
+        .fold((f32::MAX, f32::MIN), |(lo, hi), p| {
+            (lo.min(p.x), hi.max(p.x))
+        });
+    hi - lo
+}
+
+/// The Lee Perry-Smith scan as the sample loads it (OBJ from three.js's GLB,
+/// the 3ds Max and ZBrush exports, the GLB itself with its maps beside it).
+const LPS_HEADS: [(&str, Option<&str>); 4] = [
+    ("lee_perry_smith/LeePerrySmith.obj", None),
+    ("lee_perry_smith_native/head_3dsmax.obj", None),
+    ("lee_perry_smith_native/head_zbrush.OBJ", None),
+    (
+        "lee_perry_smith/original/LeePerrySmith.glb",
+        Some("lee_perry_smith/Map-COL.png"),
+    ),
+];
+
 #[test]
-fn every_head_normalizes_to_head_height() {
+fn the_scan_comes_out_at_an_adults_skull_breadth() {
     let Some(dir) = heads_dir() else { return };
-    for (set, loaded) in SETS.iter().zip(loaded(&dir)) {
-        let mut mesh = loaded.mesh.clone();
-        let (offset, scale) = normalize(&mut mesh);
-        let (lo, hi) = mesh.positions.iter().fold(
-            (glam::Vec3::splat(f32::MAX), glam::Vec3::splat(f32::MIN)),
-            |(lo, hi), &p| (lo.min(p), hi.max(p)),
-        );
-        eprintln!("{}: offset {offset}, scale {scale}", set.obj);
+    for (file, albedo) in LPS_HEADS {
+        let path = dir.join(file);
+        let o = HeadFiles {
+            albedo: albedo.map(|a| dir.join(a)),
+            ..HeadFiles::default()
+        };
+        let start = Instant::now();
+        let head = user_head(&path, &o).unwrap_or_else(|e| panic!("{e}"));
+        let ms = start.elapsed().as_secs_f64() * 1e3;
+        let breadth = band_breadth(&head.mesh.positions);
+        let note = head.notes.iter().find(|n| n.contains("skull breadth"));
+        eprintln!("{file}: skull breadth {breadth:.1} mm ({ms:.0} ms to load); {note:?}");
         assert!(
-            ((hi.y - lo.y) - HEAD_HEIGHT_MM).abs() < HEIGHT_TOLERANCE_MM,
-            "{}",
-            set.obj
+            (breadth / HEAD_BREADTH_MM - 1.0).abs() < BREADTH_TOLERANCE,
+            "{file}: skull breadth {breadth} mm, expected {HEAD_BREADTH_MM} mm within {}%",
+            BREADTH_TOLERANCE * 100.0
         );
-        let centre = (lo + hi) * 0.5;
-        assert!(
-            centre.length() < HEIGHT_TOLERANCE_MM,
-            "{}: centre {centre}",
-            set.obj
-        );
+        let m = fit::measure(&head.mesh.positions, &head.mesh.indices).unwrap();
+        assert!(m.found, "{file}: {m:?}");
+        // The middle of the head is at the origin, where the camera looks.
+        assert!(m.centre().length() < 1.0, "{file}: centre {}", m.centre());
     }
+}
+
+/// The same head written in other units (x 1000, as a file in micrometres
+/// would be) comes out the same size, and `--units` takes the file at its
+/// word.
+#[test]
+fn a_head_scaled_in_its_file_comes_out_the_same_size() {
+    let Some(dir) = heads_dir() else { return };
+    let original = dir.join("lee_perry_smith/LeePerrySmith.obj");
+    let text = std::fs::read_to_string(&original).unwrap();
+    let scaled: String = text
+        .lines()
+        .map(|line| match line.strip_prefix("v ") {
+            Some(rest) => {
+                let xyz: Vec<String> = rest
+                    .split_whitespace()
+                    .map(|w| format!("{}", w.parse::<f64>().unwrap() * 1000.0))
+                    .collect();
+                format!("v {}\n", xyz.join(" "))
+            }
+            None => format!("{line}\n"),
+        })
+        .collect();
+    let tmp = std::env::temp_dir().join(format!("skin-sample-heads-scaled-{}", std::process::id()));
+    std::fs::create_dir_all(&tmp).unwrap();
+    let copy = tmp.join("scaled.obj");
+    std::fs::write(&copy, scaled).unwrap();
+    let head = user_head(&copy, &HeadFiles::default()).unwrap_or_else(|e| panic!("{e}"));
+    let breadth = band_breadth(&head.mesh.positions);
+    eprintln!("x1000 copy: skull breadth {breadth:.1} mm");
+    assert!(
+        (breadth / HEAD_BREADTH_MM - 1.0).abs() < BREADTH_TOLERANCE,
+        "{breadth}"
+    );
+    let before = user_head(&original, &HeadFiles::default()).unwrap();
+    let crown = |p: &[Vec3]| p.iter().map(|p| p.y).fold(f32::MIN, f32::max);
+    let (a, b) = (crown(&before.mesh.positions), crown(&head.mesh.positions));
+    assert!((a - b).abs() < 0.01, "crown {a} mm and {b} mm");
+    // --units mm: the file's own size, 1000 times the original file's.
+    let as_mm = user_head(
+        &copy,
+        &HeadFiles {
+            scale: fit::Scale::units("mm").unwrap(),
+            ..HeadFiles::default()
+        },
+    )
+    .unwrap();
+    let note = as_mm
+        .notes
+        .iter()
+        .find(|n| n.contains("--units mm"))
+        .unwrap();
+    eprintln!("x1000 copy with --units mm: {note}");
+    let breadth_of = |m: &skin_sample::assets::mesh::Mesh| {
+        fit::measure(&m.positions, &m.indices).unwrap().breadth
+    };
+    let file = breadth_of(&load_obj(&original).unwrap().mesh);
+    let kept = breadth_of(&as_mm.mesh);
+    assert!(
+        (kept / (1000.0 * file) - 1.0).abs() < 1e-3,
+        "{kept} mm, file {file}"
+    );
+    let _ = std::fs::remove_dir_all(&tmp);
 }
 
 /// Every PNG and JPEG in the sets decodes, originals included.

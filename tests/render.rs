@@ -8,6 +8,7 @@
 mod common;
 
 use common::*;
+use skin_sample::util::compare::Diff;
 
 /// Golden size: small enough to keep in the repository, large enough to
 /// see the features of a face.
@@ -41,6 +42,14 @@ impl Shot {
 }
 
 fn render(name: &str, extra: &[&str]) -> Shot {
+    let (out, shot) = shoot(name, extra);
+    check_against_golden(name, &out);
+    shot
+}
+
+/// The fixed view of `extra`'s head, without a golden: the image's path and
+/// pixels.
+fn shoot(name: &str, extra: &[&str]) -> (std::path::PathBuf, Shot) {
     let dir = temp_dir(name);
     let out = dir.join(format!("{name}.png"));
     let out_s = out.to_str().unwrap();
@@ -64,9 +73,8 @@ fn render(name: &str, extra: &[&str]) -> Shot {
         "{name}: skin-sample {args:?} failed:\n{}",
         String::from_utf8_lossy(&o.stderr)
     );
-    check_against_golden(name, &out);
     let (_, _, pixels) = read_rgb(&out);
-    Shot { pixels }
+    (out, Shot { pixels })
 }
 
 fn check_head(name: &str, shot: &Shot, coverage: (f64, f64)) {
@@ -134,6 +142,78 @@ fn shared_heads_render_and_match_their_goldens() {
         check_head(name, &shot, coverage);
     }
 }
+
+/// The Lee Perry-Smith scan as three.js ships it, a GLB without textures,
+/// given the maps beside it, renders as the OBJ written from it (whose MTL
+/// names the same maps): the reader, the fit and the UV rule agree with the
+/// OBJ path. The GLB's UVs count v up the image, as OBJ does; the rule in
+/// src/assets/load.rs (`--flip-v auto`) turns them back, and without it
+/// (`--flip-v no`) the maps land upside down.
+#[test]
+fn the_scans_glb_renders_like_its_obj() {
+    if !display_or_skip("the_scans_glb_renders_like_its_obj") {
+        return;
+    }
+    let Some(dir) = shared_heads("the_scans_glb_renders_like_its_obj") else {
+        return;
+    };
+    let set = dir.join("lee_perry_smith");
+    let path = |f: &str| set.join(f).to_str().unwrap().to_owned();
+    let (obj, glb) = (
+        path("LeePerrySmith.obj"),
+        path("original/LeePerrySmith.glb"),
+    );
+    let (albedo, normal) = (
+        path("Map-COL.png"),
+        path("Infinite-Level_02_Tangent_SmoothUV.png"),
+    );
+    let (obj_png, obj_shot) = shoot("lps_obj", &["--head", &obj]);
+    let glb_args = ["--head", &glb, "--albedo", &albedo, "--normal", &normal];
+    let (glb_png, glb_shot) = shoot("lps_glb", &glb_args);
+    let diff = |shot: &Shot| {
+        Diff::of(
+            obj_shot.pixels.as_flattened(),
+            shot.pixels.as_flattened(),
+            3,
+            None,
+        )
+    };
+    let d = diff(&glb_shot);
+    eprintln!(
+        "GLB against OBJ: mean |diff| {:.5} LSB, {:.3}% pixels over {OUTLIER_LSB} LSB ({} and {})",
+        d.mean_abs(),
+        d.share_over(OUTLIER_LSB) * 100.0,
+        obj_png.display(),
+        glb_png.display()
+    );
+    // Measured on llvmpipe: 5e-5 to 6e-5 LSB, no pixel over 24 LSB (the two
+    // meshes are the same to 1e-6 mm; the GLB's normals are normalised on
+    // load). The bound is a thousandth of the upside-down maps' difference.
+    assert!(
+        d.mean_abs() <= GLB_MAX_MEAN_ABS_LSB && d.share_over(OUTLIER_LSB) == 0.0,
+        "the GLB differs from the OBJ: mean {:.4} LSB; {}",
+        d.mean_abs(),
+        glb_png.display()
+    );
+    let mut kept = glb_args.to_vec();
+    kept.extend(["--flip-v", "no"]);
+    let (kept_png, kept_shot) = shoot("lps_glb_kept_v", &kept);
+    let d = diff(&kept_shot);
+    eprintln!("GLB with --flip-v no: mean |diff| {:.3} LSB", d.mean_abs());
+    // Measured: 3.18 LSB, 5.6% of the pixels over 24 LSB.
+    assert!(
+        d.mean_abs() >= UPSIDE_DOWN_MIN_MEAN_ABS_LSB,
+        "--flip-v no should show the maps upside down: mean {:.3} LSB; {}",
+        d.mean_abs(),
+        kept_png.display()
+    );
+}
+
+/// How far the scan's GLB may render from its OBJ, mean over all channels,
+/// in 8-bit steps.
+const GLB_MAX_MEAN_ABS_LSB: f64 = 0.003;
+/// ... and how far at least the same GLB with its maps upside down does.
+const UPSIDE_DOWN_MIN_MEAN_ABS_LSB: f64 = 1.0;
 
 /// The same frame through each GLSL dialect the context offers agrees
 /// with the GLSL 100 one (same maths, different front ends).

@@ -8,10 +8,14 @@ library only: chromium's one-shot --screenshot fires before a multi-frame
 page is ready). For WebGL2 (GLSL 300 es) and WebGL1 (GLSL 100) it loads the
 page at the render tests' fixed camera and light, waits for the frames,
 screenshots the canvas, and checks that the head is drawn and matches the
-desktop golden (tests/golden/default_paper.png, llvmpipe). It also takes a
-1280x720 screenshot with the HUD, drives the touch controls, checks the wasm
-imports no GPU-timer function, reads the frame statistics, and fails on any
-console error or warning (WebGL's included) and any uncaught exception.
+desktop golden (tests/golden/default_paper.png, llvmpipe). It loads the Lee
+Perry-Smith scan from ../shared/heads through ?head= (the OBJ, and the GLB
+with its maps) and by dropping its files on the page, each against the
+desktop's golden of the same head (tests/golden/lee_perry_smith.png), and a
+head it cannot fetch. It also takes a 1280x720 screenshot with the HUD,
+drives the touch controls, checks the wasm imports no GPU-timer function,
+reads the frame statistics, and fails on any console error or warning
+(WebGL's included) and any uncaught exception.
 
 usage: web/test_web.py [--out DIR] [--chromium PATH] [--golden PNG]
 """
@@ -50,13 +54,33 @@ BACKGROUND = (23, 23, 26)
 # that tests/render.rs's view gives on llvmpipe, Mesa 22.3.6): mean |diff|
 # 0.132 LSB over all channels, 9 of 57 600 pixels (0.016%) over 24 LSB, all
 # on the silhouette, where a pixel flips between head and background;
-# WebGL1 and WebGL2 gave identical images. The bounds keep a margin of about
-# 4x on the mean and 15x on the outliers, for other heads and chromiums.
+# WebGL1 and WebGL2 gave identical images. The Lee Perry-Smith scan (its
+# 1024-texel maps, finer detail) measured 0.305 LSB and 0.019% pixels over
+# 24 LSB, by ?head= (OBJ or GLB) and by a drop alike. The bounds keep a
+# margin of 1.6x and 13x on the scan, about 4x and 15x on the built-in head.
 MAX_MEAN_ABS_LSB = 0.5
 OUTLIER_LSB = 24
 MAX_OUTLIER_SHARE = 0.0025
 # The head's share of the golden view (tests/render.rs, default head).
 COVERAGE = (0.10, 0.45)
+
+# The scan the loaded-head checks read, from ../shared/heads beside the
+# clone (never copied: the test serves it through a link), and the desktop
+# golden of the same view (tests/render.rs, "lee_perry_smith").
+SCAN_DIR = os.path.join(os.path.dirname(ROOT), "shared", "heads", "lee_perry_smith")
+SCAN_GOLDEN = os.path.join(ROOT, "tests", "golden", "lee_perry_smith.png")
+# Where the served folder links it: the page names files by this path.
+SCAN_URL = "heads/lee_perry_smith"
+SCAN_MAPS = f"albedo={SCAN_URL}/Map-COL.png&normal={SCAN_URL}/Infinite-Level_02_Tangent_SmoothUV.png"
+# The files a user drops for the scan: the OBJ, its MTL and the maps it names.
+SCAN_DROP = [
+    "LeePerrySmith.obj",
+    "LeePerrySmith.mtl",
+    "Map-COL.png",
+    "Infinite-Level_02_Tangent_SmoothUV.png",
+]
+# The scan's share of the golden view, as the desktop renders it (21.6%).
+SCAN_COVERAGE = (0.15, 0.30)
 
 # gl.js functions behind GPU timer queries: miniquad 0.4.11's versions throw
 # on WebGL2 and without EXT_disjoint_timer_query, so the wasm must not even
@@ -334,7 +358,7 @@ class Page:
 # --- The checks ------------------------------------------------------------
 
 
-def scripted(browser, base, out, name, query, size, golden):
+def scripted(browser, base, out, name, query, size, golden, head_share=COVERAGE):
     w, h = size
     page = Page(browser, w, h)
     page.call("Page.navigate", {"url": f"{base}/?{query}"})
@@ -349,12 +373,13 @@ def scripted(browser, base, out, name, query, size, golden):
     check(summary["frames"] == FRAMES, f"{name}: summary of {summary['frames']} frames")
     check(summary["gpu_ms"] is None, f"{name}: a GPU time on the web: {summary['gpu_ms']}")
     check(summary["interval_ms"]["count"] > 0, f"{name}: no frame intervals")
-    result = {"name": name, "screenshot": path, "webgl": s["webgl"], "summary": summary}
+    result = {"name": name, "screenshot": path, "webgl": s["webgl"], "summary": summary,
+              "progress": s.get("progress", []), "notes": s.get("notes", [])}
     if golden:
         gw, gh, gpix = golden
         check((gw, gh) == (w, h), f"{name}: golden is {gw}x{gh}")
         c = coverage(pixels)
-        check(COVERAGE[0] <= c <= COVERAGE[1], f"{name}: the head covers {c:.1%}")
+        check(head_share[0] <= c <= head_share[1], f"{name}: the head covers {c:.1%}")
         holes = black_holes(pixels)
         check(holes == 0, f"{name}: {holes} black pixels inside the head")
         mean, share = compare(gpix, pixels)
@@ -369,6 +394,113 @@ def scripted(browser, base, out, name, query, size, golden):
             f"{share:.3%} outliers (max {MAX_OUTLIER_SHARE:.2%}); see {path}",
         )
     return result, pixels
+
+
+def compare_with(name, pixels, golden, path):
+    """The scripted check's comparison, for a page not loaded by scripted()."""
+    gw, gh, gpix = golden
+    mean, share = compare(gpix, pixels)
+    print(f"{name}: mean |diff| {mean:.3f} LSB, {share:.3%} pixels over {OUTLIER_LSB} LSB ({path})")
+    check(
+        mean <= MAX_MEAN_ABS_LSB and share <= MAX_OUTLIER_SHARE,
+        f"{name}: differs from the golden: mean {mean:.3f} LSB (max {MAX_MEAN_ABS_LSB}), "
+        f"{share:.3%} outliers (max {MAX_OUTLIER_SHARE:.2%}); see {path}",
+    )
+    return mean, share
+
+
+def scan_by_query(browser, base, out, view, golden):
+    """?head= with the OBJ (its MTL and maps fetched by the page), and with
+    the GLB three.js ships plus the maps beside it: both as the desktop
+    renders the OBJ."""
+    results = []
+    for name, query in [
+        ("scan_obj", f"head={SCAN_URL}/LeePerrySmith.obj"),
+        ("scan_glb", f"head={SCAN_URL}/original/LeePerrySmith.glb&{SCAN_MAPS}"),
+    ]:
+        q = f"{view}&{query}&no-hud=1&webgl=2"
+        r, _ = scripted(browser, base, out, name, q, GOLDEN_SIZE, golden, SCAN_COVERAGE)
+        results.append(r)
+    return results
+
+
+def scan_by_drop(browser, base, out, view, golden):
+    """Dropping the scan's files on the page (a DataTransfer of the files,
+    fetched from the server, dispatched as a drop on the canvas): the page
+    starts again with them, as the desktop renders the OBJ."""
+    w, h = GOLDEN_SIZE
+    page = Page(browser, w, h)
+    page.call("Page.navigate", {"url": f"{base}/?{view}&no-hud=1&webgl=2"})
+    page.wait(lambda s: s["summary"] is not None, "drop: the page before the drop")
+    names = json.dumps([f"{SCAN_URL}/{n}" for n in SCAN_DROP])
+    page.eval(
+        f"(async () => {{ const dt = new DataTransfer();"
+        f" for (const url of {names}) {{"
+        f"   const blob = await (await fetch(url)).blob();"
+        f"   dt.items.add(new File([blob], url.split('/').pop())); }}"
+        f" document.querySelector('#glcanvas').dispatchEvent("
+        f"   new DragEvent('drop', {{dataTransfer: dt, bubbles: true, cancelable: true}})); }})()",
+        await_promise=True,
+    )
+    deadline = time.monotonic() + PAGE_TIMEOUT_S
+    s = None
+    while time.monotonic() < deadline:
+        check(not browser.problems, f"drop: {browser.problems}")
+        try:
+            s = page.eval("location.search.includes('dropped') && window.skinStats || null")
+        except TestFailure:
+            s = None  # the page is being replaced
+        if s and s.get("summary"):
+            break
+        time.sleep(0.2)
+    check(s and s.get("summary"), f"drop: no summary after {PAGE_TIMEOUT_S} s: {s}")
+    check(
+        any(k.startswith("dropped/") and k.endswith(".obj") for k in s["files"]),
+        f"drop: the page holds {sorted(s['files'])}",
+    )
+    png = page.screenshot()
+    path = os.path.join(out, "scan_drop.png")
+    with open(path, "wb") as f:
+        f.write(png)
+    _, _, pixels = read_png(png)
+    mean, share = compare_with("scan_drop", pixels, golden, path)
+    return {"name": "scan_drop", "screenshot": path, "summary": s["summary"],
+            "mean_abs_lsb": mean, "outlier_share": share}
+
+
+def missing_head(browser, base):
+    """A head the server does not have: one line on the page naming the
+    file and the HTTP status. The browser's own 404 console line is expected."""
+    page = Page(browser, 640, 200)
+    page.call("Page.navigate", {"url": f"{base}/?head=heads/none.obj"})
+    deadline = time.monotonic() + PAGE_TIMEOUT_S
+    s = None
+    while time.monotonic() < deadline:
+        s = page.stats()
+        if s and s["errors"]:
+            break
+        time.sleep(0.2)
+    check(s and s["errors"], f"?head=heads/none.obj: not reported: {s}")
+    line = s["errors"][0]
+    check("heads/none.obj" in line and "HTTP 404" in line and "\n" not in line,
+          f"?head=heads/none.obj: reported as {line!r}")
+    shown = page.eval("document.getElementById('status').textContent")
+    check("heads/none.obj" in shown, f"?head=heads/none.obj: the page shows {shown!r}")
+    time.sleep(0.5)  # the trap after the message reaches the console too
+    browser.problems.clear()
+    print(f"?head=heads/none.obj: reported as {line!r}")
+
+
+def serve_folder(dist, scan):
+    """A temp folder serving dist/ and, when given, the scan under
+    heads/lee_perry_smith, as links."""
+    site = tempfile.mkdtemp(prefix="skin-web-site-")
+    for name in os.listdir(dist):
+        os.symlink(os.path.join(dist, name), os.path.join(site, name))
+    if scan:
+        os.makedirs(os.path.join(site, "heads"))
+        os.symlink(scan, os.path.join(site, SCAN_URL))
+    return site
 
 
 def hud_and_head(pixels, w, h):
@@ -488,6 +620,11 @@ def main():
         golden = read_png(f.read())
     out = args.out or tempfile.mkdtemp(prefix="skin-web-test-")
     os.makedirs(out, exist_ok=True)
+    scan = SCAN_DIR if os.path.isdir(SCAN_DIR) else None
+    check(scan or not os.environ.get("CI"), f"{SCAN_DIR} is missing; CI must have the shared heads")
+    if not scan:
+        print(f"note: {SCAN_DIR} not found: the loaded-head checks are skipped")
+    site = serve_folder(dist, scan)
     profile = tempfile.mkdtemp(prefix="skin-web-chromium-")
     port = free_port()
     base = f"http://127.0.0.1:{port}"
@@ -495,7 +632,7 @@ def main():
     log = open(os.path.join(out, "chromium.log"), "wb")
     try:
         server = subprocess.Popen(
-            ["bash", os.path.join(ROOT, "scripts/serve_web.sh"), str(port)],
+            ["bash", os.path.join(ROOT, "scripts/serve_web.sh"), str(port), site],
             stdout=subprocess.DEVNULL,
             stderr=subprocess.DEVNULL,
         )
@@ -570,6 +707,16 @@ def main():
         print(f"page_1280x720: WebGL{r['webgl']}, head {head:.1%} of the middle, {r['screenshot']}")
         results.append(r)
 
+        # Heads in the browser: the scan by ?head= (OBJ, GLB) and by a drop.
+        if scan:
+            with open(SCAN_GOLDEN, "rb") as f:
+                scan_golden = read_png(f.read())
+            results += scan_by_query(browser, base, out, view, scan_golden)
+            results.append(scan_by_drop(browser, base, out, view, scan_golden))
+            progress = results[-3]["progress"]
+            check(any("Loading heads/lee_perry_smith/LeePerrySmith.obj" in p for p in progress),
+                  f"?head=: no progress shown: {progress}")
+
         page = touch_controls(browser, base)
         imports = set(wasm_imports(page))
         bad = sorted(imports & TIMER_IMPORTS)
@@ -579,6 +726,7 @@ def main():
         context_lost(page)
         browser.problems.clear()
         bad_option(browser, base)
+        missing_head(browser, base)
         for r in results:
             s = r["summary"]
             print(
@@ -599,6 +747,7 @@ def main():
                     p.kill()
         log.close()
         shutil.rmtree(profile, ignore_errors=True)
+        shutil.rmtree(site, ignore_errors=True)
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 
 use std::path::PathBuf;
 
-use crate::assets::load::HeadFiles;
+use crate::assets::load::{FlipV, HeadFiles};
+use crate::assets::mesh::fit::{self, Scale};
 use crate::shading::glsl::Dialect;
 use crate::shading::technique::{self, Diffusion, Look, Specular, Technique};
 use crate::shading::{Model, Terms};
@@ -19,9 +20,16 @@ usage: skin-sample [OPTIONS]
        skin-sample startup [--help]    start-up time, phase by phase
        skin-sample plot-profile FILE.png  the diffusion profile and kernels
 
-  --head FILE.obj        a head to show instead of the built-in one
-  --albedo FILE          its colour map (PNG or JPEG); default: from the MTL
-  --normal FILE          its tangent-space normal map; default: from the MTL
+  --head FILE            a head to show instead of the built-in one: OBJ,
+                         or glTF 2.0 (.glb, or .gltf with its buffers)
+  --albedo FILE          its colour map (PNG or JPEG); default: the file's
+  --normal FILE          its tangent-space normal map; default: the file's
+  --units mm|cm|m|in     the head file's units (default: its skull breadth
+                         is set to an adult's 150 mm)
+  --scale F              or: millimetres per file unit
+  --flip-v auto|yes|no   turn the head's texture v upside down (auto: a
+                         glTF head with --albedo/--normal whose UVs put
+                         the crown at the bottom of the image)
   --epidermal FILE       a painted epidermal layer (default: derived)
   --subdermal FILE       a painted sub-dermal layer (default: derived)
   --thickness FILE       its thickness map (R, 255 = 40 mm) for translucency
@@ -136,6 +144,28 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             "--epidermal" => o.files.epidermal = Some(a.path(name)?),
             "--subdermal" => o.files.subdermal = Some(a.path(name)?),
             "--thickness" => o.files.thickness = Some(a.path(name)?),
+            "--units" | "--scale" if o.files.scale != Scale::ByHead => {
+                return Err(a.error(name, "give --units or --scale, not both, and once"));
+            }
+            "--units" => {
+                let v = a.value(name)?;
+                o.files.scale = Scale::units(&v)
+                    .ok_or_else(|| a.error(name, format!("expected mm, cm, m or in, got '{v}'")))?;
+            }
+            "--scale" => {
+                let (lo, hi) = fit::SCALE_RANGE;
+                let mm = a.number(name, lo, hi)?;
+                o.files.scale = Scale::MmPerUnit {
+                    mm: mm as f32,
+                    said: format!("--scale {mm}"),
+                };
+            }
+            "--flip-v" => {
+                let v = a.value(name)?;
+                o.files.flip_v = FlipV::parse(&v).ok_or_else(|| {
+                    a.error(name, format!("expected {}, got '{v}'", FlipV::NAMES))
+                })?;
+            }
             "--model" => {
                 let v = a.value(name)?;
                 let look = Look::parse(&v).ok_or_else(|| {
@@ -192,11 +222,13 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
     }
     if o.files.head.is_none() {
         for (name, v) in [
-            ("--albedo", &o.files.albedo),
-            ("--normal", &o.files.normal),
-            ("--thickness", &o.files.thickness),
+            ("--albedo", o.files.albedo.is_some()),
+            ("--normal", o.files.normal.is_some()),
+            ("--thickness", o.files.thickness.is_some()),
+            ("--units or --scale", o.files.scale != Scale::ByHead),
+            ("--flip-v", o.files.flip_v != FlipV::Auto),
         ] {
-            if v.is_some() {
+            if v {
                 return Err(format!(
                     "{name}: needs --head (the built-in head has its own)"
                 ));
@@ -273,6 +305,21 @@ mod tests {
     }
 
     #[test]
+    fn units_scale_and_flip_reach_the_head_files() {
+        let o = run(&["--head", "h.glb", "--units", "cm", "--flip-v", "yes"]).unwrap();
+        assert_eq!(o.files.scale, Scale::units("cm").unwrap());
+        assert_eq!(o.files.flip_v, FlipV::Yes);
+        let o = run(&["--head", "h.obj", "--scale", "2.5"]).unwrap();
+        assert_eq!(
+            o.files.scale,
+            Scale::MmPerUnit {
+                mm: 2.5,
+                said: "--scale 2.5".into()
+            }
+        );
+    }
+
+    #[test]
     fn mistakes_are_one_line_naming_the_option() {
         for (args, needle) in [
             (&["--size", "0x10"][..], "--size"),
@@ -290,6 +337,14 @@ mod tests {
             (&["--light", "1,NaN,3"], "--light"),
             (&["--screenshot", "a.png"], "--frames"),
             (&["--albedo", "a.png"], "--head"),
+            (&["--units", "cm"], "--head"),
+            (&["--head", "a.obj", "--units", "ft"], "--units"),
+            (&["--head", "a.obj", "--scale", "0"], "--scale"),
+            (
+                &["--head", "a.obj", "--units", "cm", "--scale", "10"],
+                "not both",
+            ),
+            (&["--head", "a.obj", "--flip-v", "maybe"], "--flip-v"),
             (&["--bogus"], "--bogus"),
         ] {
             let e = run(args).unwrap_err();

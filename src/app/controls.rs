@@ -30,6 +30,8 @@ pub const MAX_DT_S: f32 = 0.1;
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SceneState {
     pub camera: OrbitCamera,
+    /// Where R puts the camera back: the head's start framing.
+    pub home: OrbitCamera,
     pub light: Light,
     pub model: Model,
     /// How light diffuses under the skin: with `model` it names the look
@@ -48,6 +50,7 @@ impl SceneState {
     pub fn new(model: Model, terms: Terms, hud: bool) -> SceneState {
         SceneState {
             camera: OrbitCamera::default(),
+            home: OrbitCamera::default(),
             light: Light::default(),
             model,
             diffusion: Diffusion::None,
@@ -352,7 +355,7 @@ impl Controls {
         let mut keep_running = true;
         for a in self.actions.iter_mut().filter_map(Option::take) {
             match a {
-                Action::ResetCamera => s.camera = OrbitCamera::default(),
+                Action::ResetCamera => s.camera = s.home,
                 Action::ToggleLightOrbit => s.light.orbiting = !s.light.orbiting,
                 Action::NextModel => (s.model, s.diffusion) = s.look().next().split(),
                 Action::ToggleAmbient => s.terms.ambient = !s.terms.ambient,

@@ -19,6 +19,7 @@ use crate::app::cli::Options;
 use crate::app::controls::{Controls, SceneState};
 use crate::app::hud::HudInfo;
 use crate::app::stats::{self, FrameStats, FrameTimes};
+use crate::assets::mesh::{fit, Mesh};
 use crate::assets::HeadAssets;
 use crate::gpu::frame::{Frame, HeadRenderer};
 use crate::gpu::gl::context::{self, GlInfo};
@@ -163,12 +164,17 @@ mod js {
     }
 }
 
-/// The scene the options start with: their look, terms and technique, and
-/// the camera and light they place.
-fn start_scene(opts: &Options) -> SceneState {
+/// The scene the options start with: their look, terms and technique, the
+/// camera framing the head (crown to chin, as measured) unless the options
+/// place it, and the light.
+fn start_scene(opts: &Options, head: &Mesh) -> SceneState {
     let mut scene = SceneState::new(opts.model, opts.terms, opts.hud);
     scene.diffusion = opts.diffusion;
     scene.technique = opts.technique;
+    if let Some(m) = fit::measure(&head.positions, &head.indices) {
+        scene.home = OrbitCamera::framing(m.crown_to_chin());
+        scene.camera = scene.home;
+    }
     if let Some([yaw, pitch, distance]) = opts.camera {
         scene.camera = OrbitCamera {
             target: Vec3::ZERO,
@@ -214,7 +220,7 @@ impl Stage {
             .next()
             .unwrap_or("GL")
             .to_uppercase();
-        let scene = start_scene(opts);
+        let scene = start_scene(opts, &head.mesh);
         let scripted = opts.frames.map(|frames| Scripted {
             frames,
             still: opts.still,

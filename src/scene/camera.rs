@@ -9,9 +9,14 @@ pub const PITCH_LIMIT_RAD: f32 = 1.45;
 /// Closest and farthest orbit distances, from the target.
 pub const MIN_DISTANCE_MM: f32 = 120.0;
 pub const MAX_DISTANCE_MM: f32 = 3000.0;
-/// The default view: a 240 mm head fills about 60% of the height, with room
-/// for the neck and the light's orbit.
+/// The view before a head is measured: a 240 mm tall head fills about 60%
+/// of the height, with room for the neck and the light's orbit.
 pub const DEFAULT_DISTANCE_MM: f32 = 650.0;
+/// The start view of a measured head ([`OrbitCamera::framing`]): its crown
+/// to chin fills this share of the view's height, leaving room above the
+/// crown and for the neck below. Chosen so the built-in head (160 mm broad,
+/// so 240 mm crown to chin) keeps [`DEFAULT_DISTANCE_MM`].
+pub const HEAD_FILL: f32 = 0.585;
 pub const DEFAULT_YAW_RAD: f32 = 0.35;
 pub const DEFAULT_PITCH_RAD: f32 = 0.08;
 pub const FOV_Y_RAD: f32 = 0.611; // 35 degrees
@@ -40,6 +45,18 @@ impl Default for OrbitCamera {
 }
 
 impl OrbitCamera {
+    /// The default view of a head `crown_to_chin_mm` tall whose middle is at
+    /// the origin: the default angles, at the distance where the head fills
+    /// [`HEAD_FILL`] of the view's height (clamped to the orbit's range).
+    pub fn framing(crown_to_chin_mm: f32) -> OrbitCamera {
+        let distance = crown_to_chin_mm / (2.0 * HEAD_FILL * (FOV_Y_RAD * 0.5).tan());
+        let mut c = OrbitCamera::default();
+        if distance.is_finite() && distance > 0.0 {
+            c.distance = distance.clamp(MIN_DISTANCE_MM, MAX_DISTANCE_MM);
+        }
+        c
+    }
+
     /// Turns by the given angles, clamping the pitch. Non-finite input is
     /// ignored: one bad event must not leave the camera at NaN for good.
     pub fn orbit(&mut self, d_yaw: f32, d_pitch: f32) {
@@ -113,6 +130,17 @@ mod tests {
         // The face looks toward +Z: the default eye is in front of it.
         assert!(c.eye().z > 0.0);
         assert!((c.eye().distance(c.target) - DEFAULT_DISTANCE_MM).abs() < 1e-3);
+    }
+
+    #[test]
+    fn framing_fills_the_share_of_the_view() {
+        let c = OrbitCamera::framing(225.0);
+        // Half the head's height over the distance is tan of the half angle
+        // it spans: HEAD_FILL of the view's half angle's tangent.
+        let spans = 112.5 / c.distance;
+        assert!((spans / (FOV_Y_RAD * 0.5).tan() - HEAD_FILL).abs() < 1e-4);
+        assert_eq!(OrbitCamera::framing(f32::NAN), OrbitCamera::default());
+        assert_eq!(OrbitCamera::framing(1e9).distance, MAX_DISTANCE_MM);
     }
 
     #[test]

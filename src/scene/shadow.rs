@@ -10,8 +10,9 @@ use glam::{Mat4, Vec3};
 
 use crate::scene::visibility::Sphere;
 
-/// The depth map's edge in texels: 512 spans a 240 mm head at about 0.5 mm
-/// a texel, the precision the RGBA16F distances also have at 500 mm.
+/// The depth map's edge in texels: 512 spans the built-in 240 mm head at
+/// about 0.5 mm a texel, the precision the RGBA16F distances also have at
+/// 500 mm.
 pub const SHADOW_MAP_SIZE: u32 = 512;
 /// A light this close to the head's bounding sphere (as a multiple of its
 /// radius) sees it at more than a hemisphere: no depth map then.

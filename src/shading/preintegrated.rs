@@ -98,10 +98,10 @@ pub const NOL_COLUMNS: usize = 128;
 pub const KAPPA_ROWS: usize = 16;
 
 /// Largest curvature the table holds, 1/mm: a radius of 2 mm, the rim of
-/// an ear (a nose is about 8 mm, 0.125/mm; a cheek 40 mm, 0.025/mm). Meshes
-/// of a 240 mm head with edges of 2 to 3.5 mm (median; the default head and
-/// Lee Perry Smith) cannot resolve a tighter bend, so larger estimates are
-/// mesh noise as often as skin; they clamp to this row. Between 0.5 and
+/// an ear (a nose is about 8 mm, 0.125/mm; a cheek 40 mm, 0.025/mm). Head
+/// meshes with edges of about 3 mm at the median (the default head, the Lee
+/// Perry-Smith scan at its real size) cannot resolve a tighter bend, so
+/// larger estimates are mesh noise as often as skin; they clamp to this row. Between 0.5 and
 /// 1/mm the look still changes (up to 11 LSB), so this is a choice, not a
 /// saturation.
 pub const KAPPA_MAX_PER_MM: f64 = 0.5;

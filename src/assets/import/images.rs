@@ -8,6 +8,7 @@
 use std::io::Cursor;
 use std::path::Path;
 
+use crate::assets::import::files::{read_limited, Disk, Files};
 use crate::assets::import::LoadError;
 
 /// Files larger than this are refused before reading: a 8192² RGBA PNG with
@@ -76,18 +77,14 @@ pub fn flat_normal_map() -> Image {
     Image::filled(1, 1, FLAT_NORMAL_TEXEL)
 }
 
-/// Reads and decodes a PNG or JPEG file.
+/// Reads and decodes a PNG or JPEG file from the disk.
 pub fn load_image(path: &Path) -> Result<Image, LoadError> {
-    let error = |problem: String| LoadError::new(path, problem);
-    let size = std::fs::metadata(path)
-        .map_err(|e| error(format!("cannot open: {e}")))?
-        .len();
-    if size > MAX_IMAGE_FILE_BYTES {
-        return Err(error(format!(
-            "{size} bytes, over the {MAX_IMAGE_FILE_BYTES}-byte limit for an image"
-        )));
-    }
-    let bytes = std::fs::read(path).map_err(|e| error(format!("cannot read: {e}")))?;
+    load_image_from(&Disk, path)
+}
+
+/// Reads and decodes a PNG or JPEG file from `files`.
+pub fn load_image_from(files: &dyn Files, path: &Path) -> Result<Image, LoadError> {
+    let bytes = read_limited(files, path, MAX_IMAGE_FILE_BYTES, "image")?;
     decode_image(&bytes, path)
 }
 

@@ -11,11 +11,11 @@
 
 use std::cell::RefCell;
 use std::fmt::Write as _;
-use std::fs;
 use std::path::{Path, PathBuf};
 
 use glam::{Vec2, Vec3};
 
+use crate::assets::import::files::{self, Disk, Files};
 use crate::assets::import::{LoadError, MAX_MTL_BYTES, MAX_OBJ_BYTES};
 use crate::assets::mesh::build::build_mesh;
 use crate::assets::mesh::{Mesh, MAX_TRIANGLES, MAX_VERTICES};
@@ -34,19 +34,30 @@ pub struct LoadedObj {
     pub notes: Vec<String>,
 }
 
-/// Loads an OBJ file (and its MTL) into one merged, repaired mesh with
-/// normals and tangents. Texture paths are resolved but not decoded.
+/// Loads an OBJ file (and its MTL) from the disk: [`load_obj_from`].
 pub fn load_obj(path: &Path) -> Result<LoadedObj, LoadError> {
+    load_obj_from(&Disk, path)
+}
+
+/// Loads an OBJ file (and its MTL) from `files` into one merged, repaired
+/// mesh with normals and tangents. Texture paths are resolved (they name
+/// files in `files`) but not decoded.
+pub fn load_obj_from(files: &dyn Files, path: &Path) -> Result<LoadedObj, LoadError> {
     let error = |problem: String| LoadError::new(path, problem);
-    let bytes = read_limited(path, MAX_OBJ_BYTES, "OBJ")?;
+    let bytes = read_text(files, path, MAX_OBJ_BYTES, "OBJ")?;
     if let Some(kind) = sniff_binary_format(&bytes) {
-        return Err(error(format!("this is {kind}, not an OBJ file")));
+        let hint = if kind.contains("glTF") {
+            ": name it .glb to load it as one"
+        } else {
+            ""
+        };
+        return Err(error(format!("this is {kind}, not an OBJ file{hint}")));
     }
     let obj_dir = path.parent().unwrap_or(Path::new(""));
     let mut cleaned = clean_obj(&bytes).map_err(error)?;
     let mut notes = std::mem::take(&mut cleaned.notes);
     if cleaned.mtllibs.is_empty() {
-        if let Some(sibling) = sibling_mtl(path) {
+        if let Some(sibling) = sibling_mtl(files, path) {
             notes.push(format!(
                 "no mtllib line; using {} from the same folder",
                 sibling.display()
@@ -58,7 +69,7 @@ pub fn load_obj(path: &Path) -> Result<LoadedObj, LoadError> {
     let mtl_notes = RefCell::new(Vec::new());
     let material_loader = |mtl: &Path| {
         let mut mtl_notes = mtl_notes.borrow_mut();
-        match clean_mtl(obj_dir, mtl, &mut mtl_notes) {
+        match clean_mtl(files, obj_dir, mtl, &mut mtl_notes) {
             Ok(text) => tobj::load_mtl_buf(&mut text.as_bytes()),
             Err(note) => {
                 mtl_notes.push(note);
@@ -193,26 +204,23 @@ fn pick_textures(
     )
 }
 
-/// Reads a whole file, refusing directories, missing files and files over
-/// `limit` bytes with a clear message.
-fn read_limited(path: &Path, limit: u64, kind: &str) -> Result<Vec<u8>, LoadError> {
-    let error = |problem: String| LoadError::new(path, problem);
-    let meta = fs::metadata(path).map_err(|e| error(format!("cannot open: {e}")))?;
-    if meta.is_dir() {
-        return Err(error(format!("is a folder, not an {kind} file")));
+/// Reads a whole text file ([`files::read_limited`]), refusing one that
+/// holds nothing but whitespace and NULs. A UTF-8 byte order mark at the
+/// start, as Windows tools write, is dropped: it would otherwise stick to the
+/// first keyword and lose that line.
+fn read_text(files: &dyn Files, path: &Path, limit: u64, kind: &str) -> Result<Vec<u8>, LoadError> {
+    let mut bytes = files::read_limited(files, path, limit, kind)?;
+    if bytes.starts_with(UTF8_BOM) {
+        bytes.drain(..UTF8_BOM.len());
     }
-    if meta.len() > limit {
-        return Err(error(format!(
-            "{} bytes, over the {limit}-byte limit for an {kind} file",
-            meta.len()
-        )));
-    }
-    let bytes = fs::read(path).map_err(|e| error(format!("cannot read: {e}")))?;
     if bytes.iter().all(|b| b.is_ascii_whitespace() || *b == 0) {
-        return Err(error("empty file".to_owned()));
+        return Err(LoadError::new(path, "empty file"));
     }
     Ok(bytes)
 }
+
+/// The UTF-8 encoding of U+FEFF, which some editors put first in a file.
+const UTF8_BOM: &[u8] = b"\xEF\xBB\xBF";
 
 /// Names the format of files often mistaken for OBJ, from their first bytes.
 fn sniff_binary_format(bytes: &[u8]) -> Option<&'static str> {
@@ -293,7 +301,8 @@ struct Face {
 }
 
 /// Rewrites OBJ text so tobj reads it without error, noting each repair:
-/// - NUL bytes and invalid UTF-8 removed; CRLF, CR-only and `\` line
+/// - a UTF-8 byte order mark at the start skipped silently (Windows tools
+///   write one); NUL bytes and invalid UTF-8 removed; CRLF, CR-only and `\` line
 ///   continuations understood; runs of spaces and trailing spaces are fine.
 /// - `v` with unreadable numbers is kept as NaN so later indices stay right
 ///   (its triangles are dropped); a `w` divides; vertex colours are ignored.
@@ -308,6 +317,7 @@ struct Face {
 ///
 /// Errors when no face is left or the file is over the size limits.
 pub fn clean_obj(bytes: &[u8]) -> Result<CleanObj, String> {
+    let bytes = bytes.strip_prefix(UTF8_BOM).unwrap_or(bytes);
     let mut notes = Vec::new();
     let nuls = bytes.iter().filter(|&&b| b == 0).count();
     if nuls > 0 {
@@ -639,22 +649,14 @@ fn parse_corner(word: &str, defined: [usize; 3]) -> Option<[u32; 3]> {
 
 /// `stem.mtl` next to the OBJ, or the only MTL in its folder; exporters often
 /// write the MTL but forget the `mtllib` line.
-fn sibling_mtl(obj: &Path) -> Option<PathBuf> {
-    let dir = obj
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let is_mtl =
-        |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("mtl")) && p.is_file();
+fn sibling_mtl(files: &dyn Files, obj: &Path) -> Option<PathBuf> {
+    let dir = obj.parent().unwrap_or(Path::new(""));
+    let is_mtl = |p: &Path| p.extension().is_some_and(|e| e.eq_ignore_ascii_case("mtl"));
     let same_stem = obj.with_extension("mtl");
-    if same_stem.is_file() {
+    if files.is_file(&same_stem) {
         return same_stem.file_name().map(PathBuf::from);
     }
-    let mtls: Vec<PathBuf> = fs::read_dir(dir)
-        .ok()?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| is_mtl(p))
-        .collect();
+    let mtls: Vec<PathBuf> = files.list(dir).into_iter().filter(|p| is_mtl(p)).collect();
     match mtls.as_slice() {
         [only] => only.file_name().map(PathBuf::from),
         _ => None,
@@ -664,37 +666,26 @@ fn sibling_mtl(obj: &Path) -> Option<PathBuf> {
 /// Finds `name` (as an MTL or OBJ writes it) in `dir`: as written, with
 /// Windows separators, by file name alone (absolute paths from the artist's
 /// machine), and by file name ignoring case (files moved off Windows).
-fn find_file(dir: &Path, name: &str) -> Option<PathBuf> {
+fn find_file(files: &dyn Files, dir: &Path, name: &str) -> Option<PathBuf> {
     let written = dir.join(name);
-    if written.is_file() {
+    if files.is_file(&written) {
         return Some(written);
     }
     let forward = name.replace('\\', "/");
     let forward_path = dir.join(&forward);
-    if forward_path.is_file() {
+    if files.is_file(&forward_path) {
         return Some(forward_path);
     }
     let file_name = Path::new(&forward).file_name()?;
     let alone = dir.join(file_name);
-    if alone.is_file() {
+    if files.is_file(&alone) {
         return Some(alone);
     }
     let wanted = file_name.to_string_lossy();
-    let listed = if dir.as_os_str().is_empty() {
-        Path::new(".")
-    } else {
-        dir
-    };
-    fs::read_dir(listed)
-        .ok()?
-        .filter_map(|e| e.ok())
-        .find(|e| {
-            e.file_name()
-                .to_string_lossy()
-                .eq_ignore_ascii_case(&wanted)
-        })
-        .map(|e| e.path())
-        .filter(|p| p.is_file())
+    files.list(dir).into_iter().find(|p| {
+        p.file_name()
+            .is_some_and(|n| n.to_string_lossy().eq_ignore_ascii_case(&wanted))
+    })
 }
 
 /// Texture options (`-bm 0.5`, `-s 1 1 1`, ...) stripped from a map value,
@@ -732,15 +723,20 @@ fn texture_file_name(value: &str) -> &str {
 /// canonical (`norm`/`map_Kn` become `map_Bump` and win over bump maps) and
 /// their values replaced by the resolved path, or dropped with a note if the
 /// file is not there.
-fn clean_mtl(obj_dir: &Path, mtl: &Path, notes: &mut Vec<String>) -> Result<String, String> {
+fn clean_mtl(
+    files: &dyn Files,
+    obj_dir: &Path,
+    mtl: &Path,
+    notes: &mut Vec<String>,
+) -> Result<String, String> {
     let name = mtl.to_string_lossy();
-    let Some(path) = find_file(obj_dir, &name) else {
+    let Some(path) = find_file(files, obj_dir, &name) else {
         return Err(format!(
             "material library {name} not found in {}",
             folder_name(obj_dir)
         ));
     };
-    let bytes = read_limited(&path, MAX_MTL_BYTES, "MTL").map_err(|e| e.to_string())?;
+    let bytes = read_text(files, &path, MAX_MTL_BYTES, "MTL").map_err(|e| e.to_string())?;
     if let Some(kind) = sniff_binary_format(&bytes) {
         return Err(format!(
             "{}: this is {kind}, not an MTL file",
@@ -764,16 +760,18 @@ fn clean_mtl(obj_dir: &Path, mtl: &Path, notes: &mut Vec<String>) -> Result<Stri
         };
         let value = line[keyword.len()..].trim();
         let numbers: Vec<f32> = words.clone().map_while(|w| w.parse().ok()).collect();
-        let texture_key = match keyword.to_ascii_lowercase().as_str() {
+        let lower = keyword.to_ascii_lowercase();
+        let texture_key = match lower.as_str() {
             "map_kd" => Some(("map_Kd", false)),
             "norm" | "map_kn" => Some(("map_Bump", true)),
             "map_bump" | "bump" => Some(("map_Bump", false)),
-            "map_ka" => Some(("map_Ka", false)),
-            "map_ks" => Some(("map_Ks", false)),
-            "map_ns" => Some(("map_Ns", false)),
-            "map_d" => Some(("map_d", false)),
             _ => None,
         };
+        // Maps the sample never reads (ambient, specular, shininess, alpha)
+        // are dropped unlooked-for: on the web they were never fetched.
+        if matches!(lower.as_str(), "map_ka" | "map_ks" | "map_ns" | "map_d") {
+            continue;
+        }
         if keyword == "newmtl" {
             has_normal_map = false;
             if value.is_empty() {
@@ -786,7 +784,7 @@ fn clean_mtl(obj_dir: &Path, mtl: &Path, notes: &mut Vec<String>) -> Result<Stri
                 continue;
             }
             let file = texture_file_name(value);
-            match find_file(mtl_dir, file) {
+            match find_file(files, mtl_dir, file) {
                 Some(found) if !file.is_empty() => {
                     has_normal_map |= is_normal_map;
                     out += &format!("{key} {}\n", found.display());

@@ -1,14 +1,14 @@
 //! Turning the arrays a file gave into a [`Mesh`] the GPU can draw:
 //! [`build_mesh`] validates and repairs them and fills in what is missing
-//! (normals, tangents, UVs); [`normalize`] puts the head at the origin at a
-//! real size in millimetres. Every repair is one note; nothing panics.
+//! (normals, tangents, UVs); src/assets/mesh/fit.rs then gives the head its
+//! real size. Every repair is one note; nothing panics.
 
 use std::collections::HashMap;
 
 use glam::{Vec2, Vec3};
 
 use crate::assets::mesh::tangents;
-use crate::assets::mesh::{Mesh, DEGENERATE_SIN, HEAD_HEIGHT_MM, MAX_TRIANGLES, MAX_VERTICES};
+use crate::assets::mesh::{Mesh, DEGENERATE_SIN, MAX_TRIANGLES, MAX_VERTICES};
 
 /// Validates and completes a mesh given as plain arrays (one index per
 /// corner; `uvs` and `normals`, when given, pair one to one with positions).
@@ -137,38 +137,6 @@ pub fn build_mesh(
     mesh.tangents =
         tangents::generate_tangents(&mesh.positions, &mesh.normals, &mesh.uvs, &mesh.indices);
     Ok((mesh, notes))
-}
-
-/// Centres the bounding box on the origin and scales uniformly so its height
-/// (Y extent) is [`HEAD_HEIGHT_MM`]; a mesh flat in Y is scaled by its largest
-/// extent instead. Returns `(offset, scale)` with new = (old + offset) * scale.
-/// Normals and tangents are unchanged by a uniform scale.
-pub fn normalize(mesh: &mut Mesh) -> (Vec3, f32) {
-    let Some(&first) = mesh.positions.first() else {
-        return (Vec3::ZERO, 1.0);
-    };
-    let (min, max) = mesh
-        .positions
-        .iter()
-        .fold((first, first), |(lo, hi), &p| (lo.min(p), hi.max(p)));
-    // Halves first: min + max or max - min can overflow near f32::MAX.
-    let centre = min * 0.5 + max * 0.5;
-    let half_extent = max * 0.5 - min * 0.5;
-    let half_size = if half_extent.y > 0.0 {
-        half_extent.y
-    } else {
-        half_extent.max_element()
-    };
-    let scale = HEAD_HEIGHT_MM * 0.5 / half_size;
-    let scale = if scale.is_finite() && scale > 0.0 {
-        scale
-    } else {
-        1.0
-    };
-    for p in &mut mesh.positions {
-        *p = (*p - centre) * scale;
-    }
-    (-centre, scale)
 }
 
 /// Why triangles were dropped, counted per reason.

@@ -465,7 +465,7 @@ mod tests {
         let mut heads = vec![("default head", default)];
         if let Ok(loaded) = crate::assets::import::obj::load_obj(scan) {
             let mut m = loaded.mesh;
-            crate::assets::mesh::build::normalize(&mut m);
+            crate::assets::mesh::fit::fit(&mut m, &crate::assets::mesh::fit::Scale::ByHead);
             heads.push(("Lee Perry Smith", m));
         }
         for (name, m) in heads {

@@ -1,22 +1,18 @@
 //! Triangle meshes: the head as the GPU draws it ([`Mesh`]), and what is
 //! derived from one: [`build::build_mesh`] validates and repairs the arrays a
 //! file gave and fills in what it left out (normals, tangents, UVs), then
-//! [`build::normalize`] puts the head at the origin at a real size in
-//! millimetres; tangents.rs and curvature.rs hold the generators.
+//! [`fit::fit`] puts the head at the origin at its real size in millimetres;
+//! tangents.rs and curvature.rs hold the generators.
 //!
 //! Nothing here panics on bad input: it either repairs and says so in a note,
 //! or returns an error naming the problem.
 
 pub mod build;
 pub mod curvature;
+pub mod fit;
 pub mod tangents;
 
 use glam::{Vec2, Vec3, Vec4};
-
-/// Height (Y extent of the bounding box) every head is scaled to, in mm: about
-/// chin to crown of an adult. The project works in millimetres so that light
-/// distances and scattering radii mean the same on every head.
-pub const HEAD_HEIGHT_MM: f32 = 240.0;
 
 /// Most triangles a mesh may have. Ten times a film-quality head scan; past
 /// this the input is more likely broken than detailed, and the working set
@@ -50,5 +46,17 @@ pub struct Mesh {
 impl Mesh {
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
+    }
+
+    /// Turns the texture coordinates upside down (v' = 1 - v). The tangent,
+    /// along +u, stays; the bitangent, along +v, turns round, so the
+    /// handedness changes sign: the same frames generate_tangents would give.
+    pub fn flip_v(&mut self) {
+        for uv in &mut self.uvs {
+            uv.y = 1.0 - uv.y;
+        }
+        for t in &mut self.tangents {
+            t.w = -t.w;
+        }
     }
 }
