@@ -557,6 +557,7 @@ fn techniques_match_their_goldens() {
     for (name, extra) in [
         ("default_preintegrated", &["--model", "preintegrated"][..]),
         ("default_sss_hdr", &["--model", "sss", "--hdr"][..]),
+        ("default_tsd", &["--model", "tsd"][..]),
     ] {
         let img = shot(&dir, name, &with(&base, extra));
         check_against_golden(name, &img.path);
