@@ -57,19 +57,22 @@ pub struct RunInfo {
     pub own_work_ms: Option<(f64, f64)>,
 }
 
-/// The GPU timer tracks the work when the slowest variant's GPU median is
-/// at least this share of its frame-interval median: without vsync a GPU's
-/// heaviest frame is mostly GPU time, while llvmpipe's timer query reads
-/// near 0 ms whatever is drawn (docs/PERFORMANCE.md).
-pub const TIMER_TRACKS_SHARE: f64 = 0.05;
+/// The GPU timer tracks the work when the floor's GPU median is at least
+/// this share of its frame-interval median: a GPU's timer reads the draw's
+/// own time, a sizeable part of a frame without vsync, while llvmpipe's
+/// reads 0.03 ms in a 9 ms frame (and, where a pass renders to a texture,
+/// the wait for it instead), so its ratios to the floor run into the
+/// thousands (docs/PERFORMANCE.md).
+pub const TIMER_TRACKS_SHARE: f64 = 0.02;
 
-/// Whether the timer queries measured the work (see [`TIMER_TRACKS_SHARE`]).
-pub fn timer_tracks(samples: &[Samples]) -> bool {
-    let slowest = samples
-        .iter()
-        .filter_map(|s| Some((summarize(&s.gpu_ms)?.p50, summarize(&s.interval_ms)?.p50)))
-        .max_by(|a, b| a.1.total_cmp(&b.1));
-    slowest.is_some_and(|(gpu, interval)| gpu > 0.0 && gpu >= TIMER_TRACKS_SHARE * interval)
+/// Whether the timer queries measured the floor's work (see
+/// [`TIMER_TRACKS_SHARE`]).
+pub fn timer_tracks(samples: &[Samples], floor: usize) -> bool {
+    let s = &samples[floor];
+    match (summarize(&s.gpu_ms), summarize(&s.interval_ms)) {
+        (Some(g), Some(i)) => g.p50 > 0.0 && g.p50 >= TIMER_TRACKS_SHARE * i.p50,
+        _ => false,
+    }
 }
 
 /// Pairs each variant's samples with the floor's to make the rows. Where
@@ -80,7 +83,7 @@ pub fn rows(
     samples: &[Samples],
     floor: usize,
 ) -> Vec<Row> {
-    let tracks = timer_tracks(samples);
+    let tracks = timer_tracks(samples, floor);
     let floor_gpu = summarize(&samples[floor].gpu_ms)
         .map(|s| s.p50)
         .filter(|_| tracks);
@@ -317,9 +320,9 @@ mod tests {
             ("unlit".to_string(), String::new(), None),
             ("sss".to_string(), String::new(), None),
         ];
-        // llvmpipe: 0.005 ms of GPU time in frames 300 ms apart.
+        // llvmpipe: the floor's timer reads 0.03 ms in a 20 ms frame.
         let idle = |interval: f64| Samples {
-            gpu_ms: vec![0.005; 5],
+            gpu_ms: vec![0.03; 5],
             cpu_ms: vec![0.05; 5],
             interval_ms: vec![interval; 5],
             errors: vec![],
