@@ -621,10 +621,11 @@ fn kelemen_changes_only_the_highlights() {
         return;
     }
     let dir = temp_dir("beyond-kelemen");
-    // Measured: the darkest pixel (brightest channel of the two renders)
-    // that differs by more than 1 LSB is at 175 (preintegrated), 173 (sss),
-    // 189 (sss with HDR); below, both lobes are nil (N.L <= 0) or tiny.
-    const DARK_LEVEL: u8 = 160;
+    // Measured on the built-in head: the darkest pixel (brightest channel
+    // of the two renders) that differs by more than 1 LSB is at 161
+    // (preintegrated) and 152 (sss); below, both lobes are nil (N.L <= 0)
+    // or tiny.
+    const DARK_LEVEL: u8 = 140;
     let base = ["--camera", CAMERA, "--light", LIGHT];
     // Head pixels from a direct render of the same pose: the exact
     // background there marks where no head is.

@@ -503,6 +503,26 @@ def serve_folder(dist, scan):
     return site
 
 
+def hud_panel(w, h):
+    """The compact HUD panel's width and height in a w x h page: the
+    formula of src/app/hud.rs panel_rect (24 columns and 2 lines of the 6x8
+    font, a 16-pixel graph, 4-pixel margins; doubled from 1000x600 up)."""
+    k = 2 if w >= 1000 and h >= 600 else 1
+    return (24 * 6 + 2 * 4) * k, (2 * 8 + 16 + 3 * 4) * k
+
+
+def head_under_hud(pixels, w, h, gap=4):
+    """Head pixels (off the background by more than 2) inside the HUD's
+    corner, grown by `gap` pixels."""
+    pw, ph = hud_panel(w, h)
+    return sum(
+        1
+        for y in range(min(ph + gap, h))
+        for x in range(min(pw + gap, w))
+        if any(abs(pixels[y * w + x][i] - BACKGROUND[i]) > 2 for i in range(3))
+    )
+
+
 def hud_and_head(pixels, w, h):
     """The head in the middle, the HUD's light text in the top-left corner."""
     middle = [pixels[y * w + x] for y in range(h // 4, 3 * h // 4) for x in range(w // 4, 3 * w // 4)]
@@ -697,6 +717,17 @@ def main():
             check(s["look"] == look, f"{name}: runs {s['look']}, expected {look}")
             check(s["float_targets"] == (webgl == 2), f"{name}: float targets {s['float_targets']}")
             results.append(r)
+
+        # The default view at each window size from the smallest up: no head
+        # pixel where the compact HUD sits (drawn without it), and the page
+        # with it, to look at.
+        for w, h in [(640, 360), (1280, 720), (1920, 1080)]:
+            q = f"frames={FRAMES}&still=1&no-hud=1"
+            r, pixels = scripted(browser, base, out, f"default_{w}x{h}_no_hud", q, (w, h), None)
+            under = head_under_hud(pixels, w, h)
+            check(under == 0, f"default view {w}x{h}: {under} head pixels under the HUD's corner")
+            scripted(browser, base, out, f"default_{w}x{h}", f"frames={FRAMES}&still=1", (w, h), None)
+            print(f"default view {w}x{h}: the HUD's corner {hud_panel(w, h)} px is clear of the head")
 
         # The page as a user sees it: 1280x720, the HUD on, the browser's
         # choice of WebGL version.

@@ -387,7 +387,11 @@ mod tests {
             (&["--head", "a.obj", "--scale", "0"], "--scale"),
             (
                 &["--head", "a.obj", "--units", "cm", "--scale", "10"],
-                "not both",
+                "one of --units, --scale and --real-size",
+            ),
+            (
+                &["--head", "a.obj", "--units", "mm", "--real-size"],
+                "--real-size: give one of",
             ),
             (&["--head", "a.obj", "--flip-v", "maybe"], "--flip-v"),
             (&["--bogus"], "--bogus"),
