@@ -126,9 +126,10 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 /// Diffusion (docs/ACCURACY.md, "Diffusion"): every technique's final image against the brute-force
 /// reference (diffusion.csv, src/tools/accuracy/diffusion.rs). Measured with
 /// --quick (256² reference texels, 256x256 frames) on llvmpipe:
-///   side-lit close-up: none 1.49 RMSE / 35 max, preintegrated 1.48 / 35,
-///   sss 11/17/25 1.16 / 1.13 / 1.12 RMSE (max 23-31), paper 69 / 112;
-///   three-quarter: none 2.41 / 49, preintegrated 2.40 / 48, sss 2.02-2.00.
+///   side-lit close-up: none 2.16 RMSE / 81 max, preintegrated 2.14 / 79,
+///   sss 11/17/25 1.75 / 1.70 / 1.67 (max 71-76), tsd 1.55, paper 64 / 113;
+///   three-quarter: none 2.54 / 66, preintegrated 2.53 / 66, sss 2.00-1.96,
+///   tsd 1.94.
 /// What must hold: screen-space scattering is closer to the reference
 /// than no diffusion at all in every pose (the blur is what the reference
 /// does); the pre-integrated lookup is not farther than no diffusion (it
@@ -157,18 +158,21 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
         let (paper, _) = get("paper");
         for n in [11, 17, 25] {
             let (sss, _) = get(&format!("sss {n}"));
-            // Measured 0.36-0.41 LSB closer; 0.2 leaves room for noise.
+            // Measured 0.41-0.58 LSB closer; 0.2 leaves room for noise.
             assert!(sss < none - 0.2, "{pose}: sss {n} {sss} vs none {none}");
         }
+        // Texture-space diffusion: measured 0.60 and 0.61 LSB closer.
+        let (tsd, _) = get("tsd");
+        assert!(tsd < none - 0.2, "{pose}: tsd {tsd} vs none {none}");
         // Measured 0.01 closer in both poses.
         assert!(
             pre <= none + 0.05,
             "{pose}: preintegrated {pre} vs none {none}"
         );
-        // Measured 29 and 69 LSB.
+        // Measured 28 and 64 LSB.
         assert!(paper > 10.0 * none, "{pose}: paper {paper} vs none {none}");
         // A local shading difference is never a few LSB over the whole
-        // head: the techniques stay within 3 LSB RMSE (measured max 2.41).
+        // head: the techniques stay within 3 LSB RMSE (measured max 2.54).
         assert!(none < 3.0 && pre < 3.0, "{pose}: {none} {pre}");
     }
     for f in [

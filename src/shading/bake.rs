@@ -17,6 +17,7 @@ use crate::assets::mesh::Mesh;
 use crate::assets::HeadAssets;
 use crate::shading::{self, Material, NOISE_TILING};
 use crate::util::colour::srgb_to_linear;
+use crate::util::rows::map_rows;
 
 /// The paper's layer weights and jitter (src/shading/mod.rs), as the f32
 /// the shader computes with.
@@ -56,6 +57,35 @@ fn decode(c: f32) -> f32 {
     }
 }
 
+/// Intervals of [`Curve`]'s table over [0, 1]. The bakes decode a million
+/// filtered texels or more at load, and powf was most of the start-up's
+/// time; linear interpolation between 4096 steps of pow 2.2 or of the sRGB
+/// curve is off by under 2e-8 in exact arithmetic (their second derivatives
+/// stay under 3, and the error is at most h² / 8 times that) and by 3e-7
+/// with f32's rounding (test), far below an 8-bit step's 4e-3.
+const CURVE_STEPS: usize = 4096;
+
+/// A decoding curve on [0, 1], tabled and read by linear interpolation.
+struct Curve(Vec<f32>);
+
+impl Curve {
+    fn new(f: fn(f32) -> f32) -> Curve {
+        Curve(
+            (0..=CURVE_STEPS)
+                .map(|i| f(i as f32 / CURVE_STEPS as f32))
+                .collect(),
+        )
+    }
+
+    /// f(c) for c in [0, 1] (clamped).
+    fn at(&self, c: f32) -> f32 {
+        let x = c.clamp(0.0, 1.0) * CURVE_STEPS as f32;
+        let i = (x as usize).min(CURVE_STEPS - 1);
+        let t = x - i as f32;
+        self.0[i] + (self.0[i + 1] - self.0[i]) * t
+    }
+}
+
 /// GL's bilinear filter at `uv` (texel centres at (i + 0.5) / size), clamped
 /// or repeating at the edges; channels in [0, 1].
 pub fn bilinear(img: &Image, uv: Vec2, repeat: bool) -> [f32; 4] {
@@ -91,6 +121,20 @@ pub fn bilinear(img: &Image, uv: Vec2, repeat: bool) -> [f32; 4] {
     out
 }
 
+/// [`bilinear`] (clamped) at the centre of texel (x, y) of a `w` x `h`
+/// grid: where `img` is that size, the filter returns the texel itself, so
+/// it is read directly (most of the bakes' fetches, at a fraction of the
+/// cost).
+fn at_centre(img: &Image, x: u32, y: u32, w: u32, h: u32) -> [f32; 4] {
+    if (img.width, img.height) == (w, h) {
+        let k = ((y * w + x) * 4) as usize;
+        let t = &img.rgba[k..k + 4];
+        return [t[0], t[1], t[2], t[3]].map(|c| c as f32 / 255.0);
+    }
+    let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+    bilinear(img, uv, false)
+}
+
 fn quantise(v: f32) -> u8 {
     (v.clamp(0.0, 1.0) * 255.0).round() as u8
 }
@@ -103,36 +147,42 @@ pub fn bake_paper(head: &HeadAssets, m: &Material, light: [f32; 4], storage: Sto
     let w = head.dermal.width.max(head.normal.width);
     let h = head.dermal.height.max(head.normal.height);
     let n = (w * h) as usize;
-    let mut k_lin = Vec::with_capacity(n);
-    let mut z_lin = Vec::with_capacity(n);
-    let mut normal_xy = Vec::with_capacity(n);
     let luma = Vec3::new(0.33, 0.59, 0.11);
     let v3 = |c: [f32; 4]| Vec3::new(c[0], c[1], c[2]);
     let amb = v3(m.ambient);
     let dif = v3(m.diffuse) * v3(light);
     let spec = v3(m.specular);
-    for y in 0..h {
-        for x in 0..w {
-            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
-            let noise = bilinear(&head.noise, uv * NOISE_TILING, true);
-            let j1 = Vec2::new(noise[1], noise[2]) * JITTER_SCALE;
-            let j2 = Vec2::new(noise[0], noise[1]) * JITTER_SCALE;
-            let lin = |img: &Image, at: Vec2| v3(bilinear(img, at, false)).map(decode);
-            let cd = lin(&head.dermal, uv);
-            let cs1 = lin(&head.epidermal, uv + j1);
-            let cs2 = lin(&head.subdermal, uv + j2);
-            let lum = cd.dot(luma);
-            let scatter = W_EPIDERMAL * cs1 + W_SUBDERMAL * cs2;
-            let layers = W_DERMAL * cd + scatter;
-            // mix(1, Cd * lum, 0.1), the paper's diffuse tint.
-            let tint = Vec3::splat(0.9) + 0.1 * cd * lum;
-            k_lin.push(layers * (amb + dif * tint) + spec * scatter);
-            z_lin.push(W_DERMAL * cd * spec);
-            let nm = bilinear(&head.normal, uv, false);
-            let nv = (v3(nm) * 2.0 - Vec3::ONE).normalize_or(Vec3::Z);
-            normal_xy.push(Vec2::new(nv.x, nv.y) * 0.5 + Vec2::splat(0.5));
-        }
-    }
+    let gamma = &Curve::new(decode);
+    // Per texel: K, Z and the normal's x and y.
+    let texels = map_rows(h, |y| {
+        (0..w)
+            .map(move |x| {
+                let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
+                let noise = bilinear(&head.noise, uv * NOISE_TILING, true);
+                let j1 = Vec2::new(noise[1], noise[2]) * JITTER_SCALE;
+                let j2 = Vec2::new(noise[0], noise[1]) * JITTER_SCALE;
+                let lin = |c: [f32; 4]| v3(c).map(|c| gamma.at(c));
+                let cd = lin(at_centre(&head.dermal, x, y, w, h));
+                let cs1 = lin(bilinear(&head.epidermal, uv + j1, false));
+                let cs2 = lin(bilinear(&head.subdermal, uv + j2, false));
+                let lum = cd.dot(luma);
+                let scatter = W_EPIDERMAL * cs1 + W_SUBDERMAL * cs2;
+                let layers = W_DERMAL * cd + scatter;
+                // mix(1, Cd * lum, 0.1), the paper's diffuse tint.
+                let tint = Vec3::splat(0.9) + 0.1 * cd * lum;
+                let nm = at_centre(&head.normal, x, y, w, h);
+                let nv = (v3(nm) * 2.0 - Vec3::ONE).normalize_or(Vec3::Z);
+                (
+                    layers * (amb + dif * tint) + spec * scatter,
+                    W_DERMAL * cd * spec,
+                    Vec2::new(nv.x, nv.y) * 0.5 + Vec2::splat(0.5),
+                )
+            })
+            .collect()
+    });
+    let k_lin: Vec<Vec3> = texels.iter().map(|t| t.0).collect();
+    let z_lin: Vec<Vec3> = texels.iter().map(|t| t.1).collect();
+    let normal_xy: Vec<Vec2> = texels.iter().map(|t| t.2).collect();
     let max_of = |v: &[Vec3]| v.iter().fold(1e-6f32, |a, c| a.max(c.max_element()));
     let scales = [max_of(&k_lin), max_of(&z_lin)];
     let store = |c: f32, scale: f32| {
@@ -174,25 +224,26 @@ pub fn bake_paper(head: &HeadAssets, m: &Material, light: [f32; 4], storage: Sto
 /// of three and decodes no colour with pow.
 pub fn albedo(head: &HeadAssets) -> Image {
     let (w, h) = (head.dermal.width, head.dermal.height);
-    let mut rgba = Vec::with_capacity((w * h * 4) as usize);
-    for y in 0..h {
+    let srgb = Curve::new(srgb_to_linear);
+    let rgba = map_rows(h, |y| {
+        let mut row = Vec::with_capacity(w as usize * 4);
         for x in 0..w {
-            let uv = Vec2::new((x as f32 + 0.5) / w as f32, (y as f32 + 0.5) / h as f32);
             let lin = |img: &Image| {
-                let c = bilinear(img, uv, false);
-                Vec3::new(c[0], c[1], c[2]).map(srgb_to_linear)
+                let c = at_centre(img, x, y, w, h);
+                Vec3::new(c[0], c[1], c[2]).map(|c| srgb.at(c))
             };
             let a = W_DERMAL * lin(&head.dermal)
                 + W_EPIDERMAL * lin(&head.epidermal)
                 + W_SUBDERMAL * lin(&head.subdermal);
-            rgba.extend_from_slice(&[
+            row.extend_from_slice(&[
                 quantise(a.x.max(0.0).sqrt()),
                 quantise(a.y.max(0.0).sqrt()),
                 quantise(a.z.max(0.0).sqrt()),
                 255,
             ]);
         }
-    }
+        row
+    });
     Image {
         width: w,
         height: h,
@@ -286,6 +337,20 @@ mod tests {
         );
         assert!(!lod.is_empty());
         assert!(lod.iter().all(|&i| (i as usize) < m.positions.len()));
+    }
+
+    #[test]
+    fn the_tabled_curves_are_the_curves_within_f32_rounding() {
+        for f in [decode as fn(f32) -> f32, srgb_to_linear] {
+            let t = Curve::new(f);
+            let worst = (0..=100_000)
+                .map(|i| i as f32 / 100_000.0)
+                .map(|c| (t.at(c) as f64 - f(c) as f64).abs())
+                .fold(0.0, f64::max);
+            // Measured 3.0e-7: a few ulps of 1 from f32 rounding; the
+            // interpolation's own error is under 2e-8.
+            assert!(worst < 5e-7, "{worst}");
+        }
     }
 
     #[test]

@@ -13,3 +13,4 @@ pub mod compare;
 pub mod json;
 pub mod phases;
 pub mod png;
+pub mod rows;
