@@ -558,6 +558,12 @@ fn techniques_match_their_goldens() {
         ("default_preintegrated", &["--model", "preintegrated"][..]),
         ("default_sss_hdr", &["--model", "sss", "--hdr"][..]),
         ("default_tsd", &["--model", "tsd"][..]),
+        // What WebGL1 runs for sss: no float targets, so no shadows either
+        // (web/test_web.py compares its fallback pages with this).
+        (
+            "default_preintegrated_unshadowed",
+            &["--model", "preintegrated", "--shadows", "off"][..],
+        ),
     ] {
         let img = shot(&dir, name, &with(&base, extra));
         check_against_golden(name, &img.path);

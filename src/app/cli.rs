@@ -51,7 +51,7 @@ usage: skin-sample [OPTIONS]
   --tone-map CURVE       with --hdr: aces (default) or clamp to [0, 1]
   --exposure EV          with --hdr: stops of exposure (default 0)
   --light-intensity X    light colour times X (default 1; HDR lets it pass 1)
-  --sss-samples N        the sss blur's taps: 11, 17 or 25 (default 17)
+  --sss-samples N        the sss blur's taps: 11, 17 or 25 (default 11)
   --terms LIST           terms on, any of a,d,s,n (ambient, diffuse,
                          specular, noise); default adsn
   --frames N             render N frames on the fixed path, print a JSON

@@ -149,7 +149,10 @@ pub fn sss_follow_surface(depth_difference_mm: f32) -> f32 {
 
 /// The separable blur's tap counts the G key cycles through.
 pub const SSS_SAMPLE_COUNTS: [usize; 3] = crate::shading::profile::KERNEL_SAMPLE_COUNTS;
-pub const DEFAULT_SSS_SAMPLES: usize = 17;
+/// 11: with each tap the Gaussians' mass over its span, 11 taps are within
+/// 0.03 LSB RMSE of 17 and 25 against the diffusion reference and the
+/// cheapest of the three (docs/PERFORMANCE.md, "Beyond the paper").
+pub const DEFAULT_SSS_SAMPLES: usize = 11;
 
 /// Exposure in stops: each step of the [ and ] keys, and the range.
 pub const EXPOSURE_STEP_EV: f32 = 0.5;

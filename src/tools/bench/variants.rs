@@ -392,7 +392,8 @@ const TECHNIQUE: Technique = Technique {
     aces: true,
     exposure_ev: crate::shading::technique::DEFAULT_EXPOSURE_EV,
     light_intensity: 1.0,
-    sss_samples: crate::shading::technique::DEFAULT_SSS_SAMPLES,
+    // 17, so that the `*-full` and HDR rows compare with `sss-17`.
+    sss_samples: 17,
     exact: false,
 };
 
