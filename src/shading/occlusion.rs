@@ -1,18 +1,16 @@
 //! The brute-force reference's shadows (docs/DIFFUSION.md, "Visibility"):
 //! a ray from each surface sample toward the point light, cast against the
-//! head's own triangles on the CPU, through a bounding-volume hierarchy.
-//! The real-time looks shadow from the light's depth map instead
+//! head's own triangles on the CPU, through the mesh's bounding-volume
+//! hierarchy (src/assets/mesh/closest.rs, the face fit's too). The real-time
+//! looks shadow from the light's depth map instead
 //! (shaders/skin_physical.frag light_visibility); the reference casts rays
 //! so that the comparison also scores the depth map's resolution, filter and
 //! bias. No GL here.
 
 use glam::Vec3;
 
+use crate::assets::mesh::closest::Bvh;
 use crate::assets::mesh::Mesh;
-
-/// Triangles per leaf: below this a node is not split. Small leaves keep
-/// each ray's triangle tests few; 4 is the usual choice for binary BVHs.
-const LEAF_TRIANGLES: usize = 4;
 
 /// A ray ignores surfaces nearer its start than this, mm: the smooth
 /// normal can face the light where the polygons around the sample do not,
@@ -24,90 +22,16 @@ pub const RAY_START_MM: f32 = 1.0;
 /// the edges' lengths) is a miss.
 const PARALLEL_EPS: f32 = 1e-12;
 
-#[derive(Clone, Copy, Debug)]
-struct Node {
-    min: Vec3,
-    max: Vec3,
-    /// A leaf: `count` triangles from `first` in `order`; an inner node
-    /// (count 0): children `first` and `first + 1`.
-    first: u32,
-    count: u32,
-}
-
-/// A binary BVH over a mesh's triangles, split at the median of the longest
-/// axis of the centroids' box (Wald 2007, "On fast Construction of SAH-based
-/// Bounding Volume Hierarchies", describes the family; the median split is
-/// its simplest member and plenty for one shadow ray per sample).
+/// The head's triangles, ready for shadow rays.
 pub struct Occluders {
-    triangles: Vec<[Vec3; 3]>,
-    order: Vec<u32>,
-    nodes: Vec<Node>,
+    bvh: Bvh,
 }
 
 impl Occluders {
     pub fn new(mesh: &Mesh) -> Occluders {
-        let triangles: Vec<[Vec3; 3]> = mesh
-            .indices
-            .chunks_exact(3)
-            .map(|t| [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]))
-            .collect();
-        let mut b = Occluders {
-            order: (0..triangles.len() as u32).collect(),
-            triangles,
-            nodes: Vec::new(),
-        };
-        if !b.triangles.is_empty() {
-            b.nodes.push(Node {
-                min: Vec3::ZERO,
-                max: Vec3::ZERO,
-                first: 0,
-                count: 0,
-            });
-            b.build(0, 0, b.triangles.len());
+        Occluders {
+            bvh: Bvh::new(&mesh.positions, &mesh.indices),
         }
-        b
-    }
-
-    /// Fills node `at` with triangles `order[start..end]`, splitting it.
-    fn build(&mut self, at: usize, start: usize, end: usize) {
-        let (mut min, mut max) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN));
-        let (mut cmin, mut cmax) = (min, max);
-        for &t in &self.order[start..end] {
-            let tri = self.triangles[t as usize];
-            for p in tri {
-                min = min.min(p);
-                max = max.max(p);
-            }
-            let c = centroid(&tri);
-            cmin = cmin.min(c);
-            cmax = cmax.max(c);
-        }
-        let extent = cmax - cmin;
-        self.nodes[at] = Node {
-            min,
-            max,
-            first: start as u32,
-            count: (end - start) as u32,
-        };
-        if end - start <= LEAF_TRIANGLES || extent.max_element() <= 0.0 {
-            return;
-        }
-        let axis = extent.max_position();
-        let mid = start + (end - start) / 2;
-        let triangles = &self.triangles;
-        self.order[start..end].select_nth_unstable_by(mid - start, |&a, &b| {
-            let ca = centroid(&triangles[a as usize])[axis];
-            let cb = centroid(&triangles[b as usize])[axis];
-            ca.total_cmp(&cb)
-        });
-        let left = self.nodes.len();
-        let blank = self.nodes[at];
-        self.nodes.push(blank);
-        self.nodes.push(blank);
-        self.nodes[at].first = left as u32;
-        self.nodes[at].count = 0;
-        self.build(left, start, mid);
-        self.build(left + 1, mid, end);
     }
 
     /// Whether any triangle crosses the segment from `from` to `to`,
@@ -116,41 +40,17 @@ impl Occluders {
         let d = to - from;
         let length = d.length();
         // NaN or no longer than the skipped start: nothing in between.
-        if self.nodes.is_empty() || length.is_nan() || length <= RAY_START_MM {
+        if length.is_nan() || length <= RAY_START_MM {
             return false;
         }
         let dir = d / length;
         let inv = dir.recip();
         let (t_min, t_max) = (RAY_START_MM, length);
-        let mut stack = [0u32; 64];
-        let mut top = 1;
-        while top > 0 {
-            top -= 1;
-            let node = self.nodes[stack[top] as usize];
-            if !hits_box(from, inv, node.min, node.max, t_min, t_max) {
-                continue;
-            }
-            if node.count == 0 {
-                // Depth is log2 of the triangle count: 64 is never reached.
-                stack[top] = node.first;
-                stack[top + 1] = node.first + 1;
-                top += 2;
-                continue;
-            }
-            let range = node.first as usize..(node.first + node.count) as usize;
-            for &t in &self.order[range] {
-                let hit = ray_triangle(from, dir, &self.triangles[t as usize]);
-                if hit.is_some_and(|t| t > t_min && t < t_max) {
-                    return true;
-                }
-            }
-        }
-        false
+        self.bvh.any(
+            |lo, hi| hits_box(from, inv, lo, hi, t_min, t_max),
+            |t| ray_triangle(from, dir, t).is_some_and(|t| t > t_min && t < t_max),
+        )
     }
-}
-
-fn centroid(t: &[Vec3; 3]) -> Vec3 {
-    (t[0] + t[1] + t[2]) / 3.0
 }
 
 /// The slab test (Kay and Kajiya 1986): the ray's span inside the box
@@ -249,11 +149,16 @@ mod tests {
             .collect();
         let mesh = mesh_of(&parts);
         let occ = Occluders::new(&mesh);
+        let triangles: Vec<[Vec3; 3]> = mesh
+            .indices
+            .chunks_exact(3)
+            .map(|t| [t[0], t[1], t[2]].map(|i| mesh.positions[i as usize]))
+            .collect();
         let mut blocked = 0;
         for _ in 0..2000 {
             let r = || quad_rand::gen_range(-60.0, 60.0);
             let (a, b) = (Vec3::new(r(), r(), r()), Vec3::new(r(), r(), r()));
-            let slow = occ.triangles.iter().any(|t| {
+            let slow = triangles.iter().any(|t| {
                 let d = b - a;
                 ray_triangle(a, d.normalize(), t)
                     .is_some_and(|t| t > RAY_START_MM && t < d.length())

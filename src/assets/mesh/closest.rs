@@ -4,6 +4,8 @@
 //! point-triangle test of the same book, section 5.1.5. The face fit
 //! (src/tools/face_fit) asks it for every canonical-face vertex at every
 //! ICP step: about 60,000 triangles and 470 queries, a few hundred times.
+//! [`Bvh::any`] walks the same tree for other queries: the diffusion
+//! reference's shadow rays (src/shading/occlusion.rs).
 
 use glam::Vec3;
 
@@ -145,6 +147,47 @@ impl Bvh {
         }
         best.distance = best_sq.sqrt();
         best
+    }
+}
+
+impl Bvh {
+    /// Whether any triangle passes `hit`, visiting only the boxes (lo, hi)
+    /// that `enters` accepts, in no particular order: an any-hit query such
+    /// as a shadow ray's, stopping at the first hit.
+    pub fn any(
+        &self,
+        enters: impl Fn(Vec3, Vec3) -> bool,
+        hit: impl Fn(&[Vec3; 3]) -> bool,
+    ) -> bool {
+        if self.corners.is_empty() {
+            return false;
+        }
+        // Each split halves its triangles, so the tree is about log2(n / 4)
+        // deep and the stack never holds more than one entry a level plus
+        // one: 64 is far beyond any mesh the loader accepts.
+        let mut stack = [0u32; 64];
+        let mut top = 1;
+        while top > 0 {
+            top -= 1;
+            let node = &self.nodes[stack[top] as usize];
+            if !enters(node.lo, node.hi) {
+                continue;
+            }
+            if node.count > 0 {
+                let leaf = node.first as usize..(node.first + node.count) as usize;
+                if self.order[leaf]
+                    .iter()
+                    .any(|&t| hit(&self.corners[t as usize]))
+                {
+                    return true;
+                }
+            } else {
+                stack[top] = node.first;
+                stack[top + 1] = node.first + 1;
+                top += 2;
+            }
+        }
+        false
     }
 }
 
