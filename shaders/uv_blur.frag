@@ -4,8 +4,10 @@
 // blurred by the profile's Gaussians one after another, each a separable
 // pair of 1-D passes: convolving Gaussians adds their variances, so level
 // i is level i - 1 blurred by the difference of their variances. COMBINE
-// then sums the levels with the profile's weights into D[E], which the head
-// pass reads at its texture coordinates (DIFFUSE_TEXTURE).
+// then sums the blurred levels with the profile's weights into the wide
+// part of D[E], which the head pass reads at its texture coordinates
+// (DIFFUSE_TEXTURE); the Gaussians narrower than a texel it adds from its
+// own pixel's E (skin_physical.frag u_local).
 //
 // Inputs:
 //   u_source    rgb: irradiance (linear); a: 1 where the head covers the
@@ -14,7 +16,8 @@
 //               16-bit fixed-point log2 (src/gpu/programs/texture_space.rs)
 //   u_kernel[i] (weight, offset in mm): a Gaussian's taps; u_step.w of them
 //   u_step      xy: the pass's direction, (1, 0) or (0, 1); w: tap count
-//   COMBINE: u_level0..3 the levels, u_weight0..3 their rgb weights
+//   COMBINE: u_level0 the undiffused irradiance (its coverage only),
+//            u_level1..3 the blurred levels, u_weight1..3 their rgb weights
 //
 // What it fakes: neighbours in the UV layout are neighbours on the surface
 // only inside an island. Taps in a gap are left out and the rest
@@ -28,7 +31,6 @@ uniform sampler2D u_level0;
 uniform sampler2D u_level1;
 uniform sampler2D u_level2;
 uniform sampler2D u_level3;
-uniform vec4 u_weight0;
 uniform vec4 u_weight1;
 uniform vec4 u_weight2;
 uniform vec4 u_weight3;
@@ -52,15 +54,11 @@ float unpack_log2(vec2 hi_lo) {
 
 void main() {
 #ifdef COMBINE
-    vec4 e0 = texture2D(u_level0, v_uv);
     vec4 e1 = texture2D(u_level1, v_uv);
-    // In a gap the undiffused level is empty: the first blurred one stands
-    // in, so the head's edge texels read no black.
-    vec3 first = e0.a > 0.5 ? e0.rgb : e1.rgb;
-    vec3 d = u_weight0.rgb * first + u_weight1.rgb * e1.rgb
+    vec3 d = u_weight1.rgb * e1.rgb
            + u_weight2.rgb * texture2D(u_level2, v_uv).rgb
            + u_weight3.rgb * texture2D(u_level3, v_uv).rgb;
-    FRAG_COLOR = vec4(d, max(e0.a, e1.a));
+    FRAG_COLOR = vec4(d, max(texture2D(u_level0, v_uv).a, e1.a));
 #else
     vec4 s = texture2D(u_stretch, v_uv);
     // uv per mm along this pass's direction, where this texel lies.

@@ -52,9 +52,9 @@ uniform_block! {
 }
 
 uniform_block! {
-    /// The combine pass: each level's per-channel weight.
+    /// The combine pass: each blurred level's per-channel weight (the
+    /// unblurred level's share is the head pass's u_local).
     pub struct CombineUniforms {
-        u_weight0: [f32; 4] = Float4,
         u_weight1: [f32; 4] = Float4,
         u_weight2: [f32; 4] = Float4,
         u_weight3: [f32; 4] = Float4,
@@ -341,7 +341,6 @@ impl TextureSpace {
         // head pass adds them from its own pixel's E (u_local), at the
         // normal map's resolution, so the map carries only the wide ones.
         let cu = CombineUniforms {
-            u_weight0: [0.0; 4],
             u_weight1: w(1),
             u_weight2: w(2),
             u_weight3: w(3),
