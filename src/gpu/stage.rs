@@ -282,19 +282,25 @@ impl Stage {
         self.check_gl("scene");
     }
 
+    /// The paper's path that runs, where `look` (after the fallbacks) is
+    /// the paper's: for the HUD and the `--frames` summary.
+    fn paper_path(&self, look: Look, ran: &technique::Technique) -> Option<technique::PaperPath> {
+        (look == Look::Paper).then(|| technique::paper_path(ran, self.scene.terms))
+    }
+
     /// The HUD over the frame just drawn.
     fn draw_hud(&mut self, width: f32, height: f32) {
-        let g = &mut self.gpu;
         let (look, technique) =
-            technique::effective(self.scene.look(), self.scene.technique, g.heads.caps);
+            technique::effective(self.scene.look(), self.scene.technique, self.gpu.heads.caps);
+        let paper_path = self.paper_path(look, &technique);
+        let g = &mut self.gpu;
         let info = HudInfo {
             renderer: &g.renderer_label,
             glsl: g.info.dialect.name(),
             gpu_timer: g.timer.is_some(),
             look,
             technique,
-            paper_path: (look == Look::Paper)
-                .then(|| technique::paper_path(&technique, self.scene.terms)),
+            paper_path,
         };
         g.hud
             .layout
@@ -410,11 +416,7 @@ impl Stage {
             ("look", json::string(look.name())),
             (
                 "paper_path",
-                json::string(if look == Look::Paper {
-                    technique::paper_path(&ran, self.scene.terms).name()
-                } else {
-                    "none"
-                }),
+                json::string(self.paper_path(look, &ran).map_or("none", |p| p.name())),
             ),
             ("hdr", ran.hdr.to_string()),
             ("float_targets", g.heads.caps.float_targets.to_string()),
