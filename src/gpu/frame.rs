@@ -191,7 +191,7 @@ impl HeadRenderer {
                 diffuse_term: plan.physical.u_terms[1],
                 shadows: plan.shadows,
             };
-            let (map, _) = ts.diffuse(ctx, &self.physical, &plan.physical, drawn);
+            let map = ts.diffuse(ctx, &self.physical, &plan.physical, drawn);
             self.physical.set_irradiance(map);
         }
         let targets = if plan.offscreen {

@@ -301,17 +301,16 @@ impl TextureSpace {
 
     /// D[E] for `drawn`, redrawn only if it changed since the last call:
     /// the irradiance pass in UV space (the physical program, `u`), the
-    /// three levels' blurs, their sum. Returns the map and whether it was
-    /// redrawn.
+    /// three levels' blurs, their sum.
     pub fn diffuse(
         &mut self,
         ctx: &mut dyn RenderingBackend,
         physical: &Physical,
         u: &physical::Uniforms,
         drawn: Drawn,
-    ) -> (TextureId, bool) {
+    ) -> TextureId {
         if self.drawn == Some(drawn) {
-            return (self.diffused.texture, false);
+            return self.diffused.texture;
         }
         self.irradiance_pass(ctx, physical, u);
         for (l, level) in self.levels.iter().enumerate() {
@@ -352,7 +351,7 @@ impl TextureSpace {
         ctx.draw(0, QUAD_INDICES, 1);
         ctx.end_render_pass();
         self.drawn = Some(drawn);
-        (self.diffused.texture, true)
+        self.diffused.texture
     }
 
     /// The irradiance entering the skin at each texel, with coverage in
