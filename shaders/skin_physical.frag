@@ -74,13 +74,13 @@ vec3 in_depth_map() {
 // The tissue the light crossed to reach this point, mm: from the head's
 // thickness map, or (depth_map_on(), a head without one) from the light's
 // depth map: this point's distance to the light less the distance to the
-// first surface the light meets on its way (Jimenez et al. 2010, sec. 3).
-// A texel where the light met no surface transmits nothing.
+// first surface the light meets on its way (Jimenez et al. 2010, sec. 3;
+// skin_physical.glsl thickness_through, which says what a texel without a
+// surface gives).
 float thickness_mm() {
     if (depth_map_on()) {
         vec3 p = in_depth_map();
-        float first = texture2D(u_depth_map, p.xy).r;
-        return first > 0.0 ? max(p.z - first - DEPTH_MAP_BIAS_MM, 0.0) : NO_TISSUE_MM;
+        return thickness_through(texture2D(u_depth_map, p.xy).r, p.z);
     }
     return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
 }

@@ -58,6 +58,15 @@ const float DEPTH_MAP_BIAS_MM = 0.5;
 // The thickness where the light met no surface: far past what transmits.
 const float NO_TISSUE_MM = 1.0e4;
 
+// The tissue the light crossed, mm, from one texel of its depth map
+// (Jimenez et al. 2010, sec. 3): z_mm, this point's distance to the light,
+// less first_mm, the texel's distance to the first surface the light meets,
+// less DEPTH_MAP_BIAS_MM. A texel where the light met no surface holds the
+// clear value 0 (src/gpu/frame.rs DEPTH_MAP_EMPTY) and transmits nothing.
+float thickness_through(float first_mm, float z_mm) {
+    return first_mm > 0.0 ? max(z_mm - first_mm - DEPTH_MAP_BIAS_MM, 0.0) : NO_TISSUE_MM;
+}
+
 // The shadow test's bias, mm, so that the head does not shadow itself in
 // acne: the fp16 distances step 0.25-0.5 mm at 300-600 mm and a depth-map
 // texel spans about 0.5-1 mm (DEPTH_MAP_SIZE over the head's bounding

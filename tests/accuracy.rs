@@ -110,6 +110,7 @@ fn gpu_matches_the_reference_within_measured_bounds() {
         assert!(out.join(f).is_file(), "{f} missing");
     }
     diffusion_against_the_brute_force_reference(&out);
+    physical_functions(&out);
     // A second run into the same folder is allowed (it holds the marker);
     // a foreign non-empty folder is refused before any window opens.
     let foreign = dir.join("foreign");
@@ -181,4 +182,63 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
     }
+}
+
+/// One CSV line's fields; a quoted field may hold commas.
+fn csv_fields(line: &str) -> Vec<String> {
+    let mut fields = vec![String::new()];
+    let mut quoted = false;
+    for ch in line.chars() {
+        match ch {
+            '"' => quoted = !quoted,
+            ',' if !quoted => fields.push(String::new()),
+            _ => fields.last_mut().unwrap().push(ch),
+        }
+    }
+    fields
+}
+
+/// The physical shader's functions (docs/ACCURACY.md, "Functions of the
+/// physical shader"; functions.csv, src/tools/accuracy/functions.rs):
+/// every case passes the run's own bounds, and llvmpipe stays within a
+/// little of what it measured. Measured with --quick (the full run has the
+/// same cases): D_Beckmann 1.8e-6 relative (m 0.1, N.H 0.99), exactly 0
+/// below the underflow threshold and for N.H <= 0; transmittance 1.0e-7
+/// absolute (0.25 mm, red); through an empty texel 0; through 2 mm of a
+/// real texel 6.9e-9 (transmittance's own error at 2 mm).
+fn physical_functions(out: &Path) {
+    let text = std::fs::read_to_string(out.join("functions.csv")).expect("functions.csv");
+    let mut lines = text.lines();
+    let header = csv_fields(lines.next().expect("functions.csv header"));
+    let col = |name: &str| {
+        header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("functions.csv: no {name} column"))
+    };
+    let (function, kind, error, result) = (
+        col("function"),
+        col("error_kind"),
+        col("error"),
+        col("result"),
+    );
+    let mut rows = 0;
+    for l in lines {
+        rows += 1;
+        let f = csv_fields(l);
+        assert_eq!(f[result], "pass", "function case failed: {l}");
+        let e: f64 = f[error].parse().unwrap();
+        let bound = match (f[function].as_str(), f[kind].as_str()) {
+            ("D_Beckmann", "zero") => 0.0,
+            ("D_Beckmann", "relative") => 5e-6,
+            ("transmittance", "absolute") => 3e-7,
+            ("transmittance(thickness_through)", "at most") => 0.0,
+            ("transmittance(thickness_through)", "absolute") => 3e-8,
+            other => panic!("unexpected function case {other:?}: {l}"),
+        };
+        assert!(e <= bound, "{l}: error {e} over llvmpipe's {bound}");
+    }
+    // D_Beckmann: 3 roughnesses x 14 cosines; transmittance: 9 distances;
+    // thickness_through: 3 light distances, empty texel and 2 mm of tissue.
+    assert_eq!(rows, 3 * 14 + 9 + 2 * 3, "{text}");
 }

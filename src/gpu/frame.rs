@@ -72,7 +72,7 @@ struct DepthMap {
 /// Where the depth map has no surface: 0, which no distance from the light
 /// to the head can be (the light stays outside its bounding sphere); the
 /// shaders read it as "nothing there": lit, and no tissue to pass.
-const DEPTH_MAP_EMPTY: f32 = 0.0;
+pub const DEPTH_MAP_EMPTY: f32 = 0.0;
 
 pub struct HeadRenderer {
     pub skin: Skin,

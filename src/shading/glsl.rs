@@ -53,6 +53,7 @@ pub const HUD_VERT: &str = include_str!("../../shaders/hud.vert");
 pub const HUD_FRAG: &str = include_str!("../../shaders/hud.frag");
 pub const PROBE_VERT: &str = include_str!("../../shaders/probe.vert");
 pub const PROBE_FRAG: &str = include_str!("../../shaders/probe.frag");
+pub const PROBE_PHYSICAL_FRAG: &str = include_str!("../../shaders/probe_physical.frag");
 pub const CAPTURE_FRAG: &str = include_str!("../../shaders/capture.frag");
 pub const FLAT_FRAG: &str = include_str!("../../shaders/flat.frag");
 pub const UNLIT_FRAG: &str = include_str!("../../shaders/unlit.frag");
@@ -368,6 +369,19 @@ fn profile_defines() -> Vec<(&'static str, String)> {
     out
 }
 
+/// The numbers skin_physical.glsl and skin_physical.frag take, whatever
+/// the pass.
+fn physical_defines(k: &SkinConstants, p: &PhysicalConstants) -> Vec<(&'static str, String)> {
+    let mut defines = constant_defines(k).to_vec();
+    defines.extend(profile_defines());
+    defines.push(("THICKNESS_MM_AT_ONE", float_literal(p.thickness_mm_at_one)));
+    defines.push(("PREINTEGRATED_KAPPA_MAX", float_literal(p.kappa_max_per_mm)));
+    let [w, h] = p.table_size.map(float_literal);
+    defines.push(("PREINTEGRATED_SIZE", format!("vec2({w}, {h})")));
+    defines.push(("DEPTH_MAP_SIZE", float_literal(p.depth_map_size)));
+    defines
+}
+
 /// The head program of one pass beyond the paper; `linear` writes linear
 /// colour for the HDR target (OUTPUT_LINEAR).
 pub fn physical_sources(
@@ -381,13 +395,7 @@ pub fn physical_sources(
     if linear {
         defines.push(("OUTPUT_LINEAR", "1".to_string()));
     }
-    defines.extend(constant_defines(k));
-    defines.extend(profile_defines());
-    defines.push(("THICKNESS_MM_AT_ONE", float_literal(p.thickness_mm_at_one)));
-    defines.push(("PREINTEGRATED_KAPPA_MAX", float_literal(p.kappa_max_per_mm)));
-    let [w, h] = p.table_size.map(float_literal);
-    defines.push(("PREINTEGRATED_SIZE", format!("vec2({w}, {h})")));
-    defines.push(("DEPTH_MAP_SIZE", float_literal(p.depth_map_size)));
+    defines.extend(physical_defines(k, p));
     if pass_switch == "PASS_UV_IRRADIANCE" {
         defines.push(("UV_SPACE", "1".to_string()));
     }
@@ -398,6 +406,25 @@ pub fn physical_sources(
             Stage::Fragment,
             &defines,
             &[SKIN_COMMON, SKIN_PHYSICAL, SKIN_PHYSICAL_FRAG],
+        ),
+    )
+}
+
+/// The function probe of skin_physical.glsl (shaders/probe.vert,
+/// probe_physical.frag), with the head program's numbers: the functions it
+/// evaluates are the ones every pass of [`physical_sources`] compiles.
+pub fn probe_physical_sources(
+    dialect: Dialect,
+    k: &SkinConstants,
+    p: &PhysicalConstants,
+) -> (String, String) {
+    (
+        assemble(dialect, Stage::Vertex, &[], &[PROBE_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &physical_defines(k, p),
+            &[SKIN_COMMON, SKIN_PHYSICAL, PROBE_PHYSICAL_FRAG],
         ),
     )
 }
@@ -528,6 +555,8 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
             out.push((format!("physical-{name}-linear{linear}"), vs, fs));
         }
     }
+    let (vs, fs) = probe_physical_sources(dialect, k, &p);
+    out.push(("probe-physical".to_string(), vs, fs));
     let most = crate::shading::profile::KERNEL_SAMPLE_COUNTS[2];
     let (vs, fs) = sss_blur_sources(dialect, most);
     out.push(("sss-blur".to_string(), vs, fs));

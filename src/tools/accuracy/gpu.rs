@@ -4,7 +4,8 @@
 //!
 //! - probe jobs: shaders/probe.frag evaluates skin.frag's maths on inputs
 //!   read from RGBA32F data textures, one input set per pixel, into an
-//!   RGBA32F target read back as floats;
+//!   RGBA32F target read back as floats (shaders/probe_physical.frag does
+//!   the same for functions of skin_physical.glsl: functions_gpu.rs);
 //! - the head frame: the skin shader (the full program of
 //!   [`glsl::skin_sources`], textures bilinear without mipmaps) renders the
 //!   head into an RGBA8 target, and shaders/capture.frag, behind skin.vert
@@ -37,6 +38,28 @@ use crate::shading::Model;
 /// Probe targets are at most this wide, in pixels; jobs wrap into rows.
 pub const PROBE_WIDTH: usize = 256;
 
+/// Draws the full-screen quad with `pipeline` into a new RGBA32F target of
+/// `w` x `h` and reads it back, one RGBA float per pixel, rows bottom first.
+pub fn quad_to_floats(
+    ctx: &mut dyn RenderingBackend,
+    pipeline: &Pipeline,
+    bindings: &Bindings,
+    uniforms: UniformsSource,
+    w: usize,
+    h: usize,
+) -> Result<Vec<[f32; 4]>, String> {
+    let target = Target::new(w as i32, h as i32, true)?;
+    target.begin(ctx);
+    ctx.apply_pipeline(pipeline);
+    ctx.apply_bindings(bindings);
+    ctx.apply_uniforms(uniforms);
+    ctx.draw(0, quad::QUAD_INDICES, 1);
+    ctx.end_render_pass();
+    let out = target.read_f32();
+    target.delete();
+    Ok(out)
+}
+
 /// One probe pass: `inputs` shaded by `model` with `params`.
 #[derive(Clone, Debug)]
 pub struct ProbeJob {
@@ -68,6 +91,8 @@ pub struct Request {
     pub glsl: Option<Dialect>,
     /// The diffusion check (src/tools/accuracy/diffusion_gpu.rs), in the same window.
     pub diffusion: Option<crate::tools::accuracy::diffusion_gpu::Request>,
+    /// The physical shader's functions (src/tools/accuracy/functions_gpu.rs).
+    pub functions: Option<crate::tools::accuracy::functions_gpu::Request>,
 }
 
 /// What skin.frag received at each pixel, bottom row first, and the images
@@ -130,6 +155,7 @@ pub struct Outcome {
     pub probes: Vec<Vec<[f32; 4]>>,
     pub head: Option<HeadCapture>,
     pub diffusion: Option<Result<crate::tools::accuracy::diffusion_gpu::Outcome, String>>,
+    pub functions: Option<Result<crate::tools::accuracy::functions_gpu::Outcome, String>>,
 }
 
 type Slot = Arc<Mutex<Option<Result<Outcome, String>>>>;
@@ -186,6 +212,10 @@ impl AccuracyRun {
                 probes.push(probe.run(&mut *self.ctx, job)?);
             }
         }
+        let functions = req
+            .functions
+            .as_ref()
+            .map(|f| crate::tools::accuracy::functions_gpu::work(&mut *self.ctx, float_dialect, f));
         let head = match &req.head {
             Some(job) => Some(self.head_frame(info.dialect, float_dialect, job)?),
             None => None,
@@ -202,6 +232,7 @@ impl AccuracyRun {
             probes,
             head,
             diffusion,
+            functions,
         })
     }
 
@@ -485,15 +516,7 @@ impl Probe {
             .iter()
             .map(|&id| TextureId::from_raw_id(RawId::OpenGl(id)))
             .collect();
-        let target = Target::new(w as i32, h as i32, true)?;
-        target.begin(ctx);
-        ctx.apply_pipeline(pipeline);
-        ctx.apply_bindings(&bindings);
-        ctx.apply_uniforms(UniformsSource::table(&u));
-        ctx.draw(0, quad::QUAD_INDICES, 1);
-        ctx.end_render_pass();
-        let mut out = target.read_f32();
-        target.delete();
+        let mut out = quad_to_floats(ctx, pipeline, &bindings, UniformsSource::table(&u), w, h)?;
         for id in raw {
             textures::delete_raw_texture(id);
         }
@@ -508,7 +531,7 @@ impl Probe {
 const GL_PACK_ALIGNMENT: u32 = 0x0D05;
 
 /// An offscreen colour (RGBA8 or RGBA32F) + 24-bit depth framebuffer.
-struct Target {
+pub(super) struct Target {
     fbo: u32,
     color: u32,
     depth: u32,
@@ -518,7 +541,7 @@ struct Target {
 }
 
 impl Target {
-    fn new(width: i32, height: i32, float: bool) -> Result<Target, String> {
+    pub(super) fn new(width: i32, height: i32, float: bool) -> Result<Target, String> {
         let mut t = Target {
             fbo: 0,
             color: 0,
@@ -591,7 +614,7 @@ impl Target {
 
     /// Starts a miniquad pass drawing into this target, cleared to 0 and
     /// depth 1. End it with `ctx.end_render_pass()`.
-    fn begin(&self, ctx: &mut dyn RenderingBackend) {
+    pub(super) fn begin(&self, ctx: &mut dyn RenderingBackend) {
         ctx.begin_default_pass(PassAction::Nothing);
         // SAFETY: binds a complete framebuffer this file owns; depth writes
         // must be on for the depth clear (the skin pipelines keep them on).
@@ -628,7 +651,7 @@ impl Target {
         out
     }
 
-    fn read_f32(&self) -> Vec<[f32; 4]> {
+    pub(super) fn read_f32(&self) -> Vec<[f32; 4]> {
         debug_assert!(self.float);
         self.read::<f32>(gl::GL_FLOAT)
     }
@@ -638,7 +661,7 @@ impl Target {
         self.read::<u8>(gl::GL_UNSIGNED_BYTE).concat()
     }
 
-    fn delete(&self) {
+    pub(super) fn delete(&self) {
         // SAFETY: names this target created; deleting 0 is a no-op.
         unsafe {
             gl::glDeleteFramebuffers(1, &self.fbo);

@@ -1,11 +1,14 @@
 //! `skin-sample accuracy`: the GPU against the CPU reference
 //! (docs/ACCURACY.md). This file is plain Rust: the inputs, the stress list,
 //! the error statistics, the CSV and the heat maps; diffusion.rs is the
-//! diffusion techniques against the brute-force reference. The GPU passes
-//! are gpu.rs and diffusion_gpu.rs; the references are in src/shading.
+//! diffusion techniques against the brute-force reference, functions.rs the
+//! physical shader's functions at their limits. The GPU passes are gpu.rs,
+//! diffusion_gpu.rs and functions_gpu.rs; the references are in src/shading.
 
 pub mod diffusion;
 pub mod diffusion_gpu;
+pub mod functions;
+pub mod functions_gpu;
 pub mod gpu;
 
 use std::fmt::Write as _;
@@ -602,6 +605,7 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
     // The brute-force diffusion reference, drawn in the same GPU
     // run (one window per process) and compared after it.
     let diffusion = crate::tools::accuracy::diffusion::prepare(&head, a.quick);
+    let function_cases = functions::cases();
 
     // The GPU's jobs: the domain probe per model and power; the stress list
     // (linear and encoded); the guard proof on the safe inputs.
@@ -654,6 +658,7 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
         }),
         glsl: None,
         diffusion: Some(diffusion.request.clone()),
+        functions: Some(functions::request(&function_cases)),
     };
     let out = gpu::run(req)?;
 
@@ -931,6 +936,11 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
         let _ = writeln!(gc, "{},{n},{same},{same8}", model.name());
     }
     write("guards.csv", &gc)?;
+    let failing_functions = match &out.functions {
+        Some(Ok(f)) => functions::report(&function_cases, f, &a.out)?,
+        Some(Err(e)) => return Err(format!("accuracy (functions): {e}")),
+        None => 0,
+    };
     match &out.diffusion {
         Some(Ok(d)) => {
             crate::tools::accuracy::diffusion::report(&diffusion, d, &a.out)?;
@@ -939,6 +949,13 @@ pub fn main(args: Vec<String>) -> Result<(), String> {
         None => {}
     }
     println!("wrote {}", a.out.display());
+    if failing_functions > 0 {
+        return Err(format!(
+            "accuracy: {failing_functions} of {} cases of the physical shader's functions failed \
+             (functions.csv)",
+            function_cases.len()
+        ));
+    }
     Ok(())
 }
 
