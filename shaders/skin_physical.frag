@@ -18,8 +18,12 @@
 //     DIFFUSE_TEXTURE        a diffused irradiance map in UV space,
 //                            u_irradiance (texture-space diffusion's, or
 //                            the CPU reference's, src/shading/diffusion.rs)
-//   OUTPUT_LINEAR     linear colour for the HDR target; otherwise clamped
-//                     and sRGB-encoded for an 8-bit target.
+//   OUTPUT_LINEAR     linear colour for a float target; otherwise the
+//                     display's: exposed by u_exposure.x, through
+//                     tonemap.glsl's curve (ACES with TONEMAP_ACES, else a
+//                     clamp) and sRGB-encoded, the HDR pipeline's tone
+//                     mapping done in this pass (no pass reads the linear
+//                     image between the head and the display)
 //
 // Inputs from skin.vert, tangent space: v_light_ts, v_view_ts (unnormalised);
 // v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm.
@@ -34,6 +38,8 @@ uniform sampler2D u_irradiance; // blurred irradiance: screen or UV space
 uniform sampler2D u_depth_map;  // R: mm from the light to the first surface,
                                 // 0 where none (src/scene/shadow.rs)
 uniform vec4 u_viewport;        // xy: 1 / the target's size in pixels
+uniform vec4 u_exposure;        // x: the factor on linear colour before the
+                                // display curve: 2^EV with HDR, else 1
 uniform vec4 u_local;           // rgb: the share of D[E] that DIFFUSE_TEXTURE
                                 // takes from this pixel's own E: the
                                 // profile's Gaussians narrower than the
@@ -151,7 +157,7 @@ void main() {
 #ifdef OUTPUT_LINEAR
     FRAG_COLOR = vec4(c, 1.0);
 #else
-    FRAG_COLOR = vec4(linear_to_srgb(clamp(c, 0.0, 1.0)), 1.0);
+    FRAG_COLOR = vec4(linear_to_srgb(display_curve(c * u_exposure.x)), 1.0);
 #endif
 #endif
 }

@@ -175,8 +175,9 @@ mod web {
     use skin_sample::assets::import::files::{self, Entry, Files};
 
     /// Query keys that are options without a value (`?still` or `?still=1`).
-    const FLAGS: [&str; 6] = [
+    const FLAGS: [&str; 7] = [
         "still",
+        "hold-light",
         "no-hud",
         "vsync",
         "hdr",

@@ -57,6 +57,8 @@ usage: skin-sample [OPTIONS]
   --frames N             render N frames on the fixed path, print a JSON
                          summary of the frame times, exit
   --still                with --frames: hold the start pose
+  --hold-light           with --frames: the camera on the path, the light
+                         held at its start (what tsd and the depth map keep)
   --screenshot FILE.png  with --frames: write the last frame (never
                          overwrites a file)
   --size WxH             window and screenshot size (default 1280x720)
@@ -89,6 +91,7 @@ pub struct Options {
     pub terms: Terms,
     pub frames: Option<u64>,
     pub still: bool,
+    pub hold_light: bool,
     pub screenshot: Option<PathBuf>,
     pub width: u32,
     pub height: u32,
@@ -111,6 +114,7 @@ impl Default for Options {
             terms: Terms::ALL_ON,
             frames: None,
             still: false,
+            hold_light: false,
             screenshot: None,
             width: DEFAULT_WIDTH,
             height: DEFAULT_HEIGHT,
@@ -239,6 +243,7 @@ pub fn parse<I: IntoIterator<Item = String>>(args: I) -> Result<Command, String>
             "--terms" => o.terms = parse_terms(&a.value(name)?)?,
             "--frames" => o.frames = Some(a.count(name, 1..=u64::MAX)?),
             "--still" => o.still = true,
+            "--hold-light" => o.hold_light = true,
             "--screenshot" => o.screenshot = Some(a.path(name)?),
             "--size" => (o.width, o.height) = a.size(name, MAX_SIZE_PX)?,
             "--camera" => o.camera = Some(a.triple(name)?),

@@ -5,13 +5,19 @@
 //!   paper, corrected without HDR   the head straight into the output
 //!   with HDR                       the head into the HDR target, tone mapped
 //!                                  into the output
-//!   preintegrated                  as either of the above, with Penner's
-//!                                  lookup (shaders/skin_physical.frag)
+//!   preintegrated                  the head straight into the output with
+//!                                  Penner's lookup (shaders/skin_physical.frag),
+//!                                  tone mapped in its own pass with HDR
 //!   sss                            irradiance + depth into a float target,
-//!                                  the separable blur (x, then y), the head
-//!                                  shaded with it into the HDR target, tone
-//!                                  mapped (or clamped, HDR off) into the
-//!                                  output
+//!                                  the separable blur (x, then y), then as
+//!                                  preintegrated with the blurred irradiance
+//!   tsd                            its UV-space maps first (irradiance,
+//!                                  three blurred levels, their sum), then
+//!                                  as preintegrated with the sum
+//!
+//! Shadows and translucency through the head add the light's depth map
+//! before all of these. The depth map and the UV maps are kept while what
+//! they were drawn for holds still (the light, for the head never moves).
 //!
 //! The light marker, when given, is drawn after the head in the same target.
 //!
@@ -38,6 +44,7 @@ use crate::scene::shadow::{self, SHADOW_MAP_SIZE};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
 use crate::shading::bake::PAPER_GAMMA;
+use crate::shading::glsl::Output;
 use crate::shading::technique::{
     self, Capabilities, Diffusion, Look, PaperPath, Specular, Technique,
 };
@@ -67,12 +74,15 @@ pub struct Frame {
 struct DepthMap {
     pipeline: Pipeline,
     pass: RenderPass,
+    /// The light position and view it was last drawn from: the head does
+    /// not move, so while the light holds still the map is kept.
+    drawn: Option<(Vec3, Mat4)>,
 }
 
 /// Where the depth map has no surface: 0, which no distance from the light
 /// to the head can be (the light stays outside its bounding sphere); the
 /// shaders read it as "nothing there": lit, and no tissue to pass.
-const DEPTH_MAP_EMPTY: f32 = 0.0;
+pub const DEPTH_MAP_EMPTY: f32 = 0.0;
 
 pub struct HeadRenderer {
     pub skin: Skin,
@@ -89,17 +99,15 @@ pub struct HeadRenderer {
 }
 
 impl HeadRenderer {
-    /// Builds the app's pipelines and `extra` physical ones (the accuracy
-    /// run's `Local` and `Texture`). WebGL1 and GL 2 have no RGBA16F: no
+    /// Builds the app's pipelines. WebGL1 and GL 2 have no RGBA16F: no
     /// such texture is made there, and the looks that need one fall back.
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         gl: &GlInfo,
         head: &HeadAssets,
-        extra: &[physical::Key],
     ) -> Result<HeadRenderer, String> {
         let skin = Skin::new(ctx, gl.dialect, head)?;
-        HeadRenderer::with_skin(ctx, gl, head, skin, extra)
+        HeadRenderer::with_skin(ctx, gl, head, skin)
     }
 
     /// [`HeadRenderer::new`] around a skin program built elsewhere (the
@@ -109,7 +117,6 @@ impl HeadRenderer {
         gl: &GlInfo,
         head: &HeadAssets,
         skin: Skin,
-        extra: &[physical::Key],
     ) -> Result<HeadRenderer, String> {
         let post = Post::new(ctx, gl.dialect, gl.gl3)?;
         let caps = Capabilities {
@@ -120,8 +127,7 @@ impl HeadRenderer {
             &Image::filled(1, 1, [0, 0, 0, 255]),
             Sampling::BilinearClamp,
         );
-        let keys = [&physical::APP_KEYS[..], extra].concat();
-        let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &keys, black)?;
+        let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &physical::APP_KEYS, black)?;
         let depth_map = if caps.float_targets {
             let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
             let label = format!("light depth map (GLSL {})", gl.dialect.name());
@@ -144,6 +150,7 @@ impl HeadRenderer {
             Some(DepthMap {
                 pipeline,
                 pass: ctx.new_render_pass(color, Some(depth)),
+                drawn: None,
             })
         } else {
             None
@@ -164,6 +171,18 @@ impl HeadRenderer {
         })
     }
 
+    /// Drops what is kept between frames (the depth map, the UV maps), so
+    /// the next draw makes them afresh: the benchmark's variants share one
+    /// renderer, and one must not draw with the maps of another.
+    pub fn forget(&mut self) {
+        if let Some(dm) = &mut self.depth_map {
+            dm.drawn = None;
+        }
+        if let Some(ts) = &mut self.texture_space {
+            ts.forget();
+        }
+    }
+
     /// Points the `Texture` pass at a diffused irradiance map in UV space.
     pub fn set_irradiance_map(&mut self, texture: miniquad::TextureId) {
         self.physical.set_irradiance(texture);
@@ -182,7 +201,7 @@ impl HeadRenderer {
     ) {
         let plan = self.plan(f, width, height);
         if let Some(light_view_proj) = plan.light_view_proj {
-            self.depth_map_pass(ctx, &plan, light_view_proj);
+            self.depth_map_pass(ctx, &plan, f.light, light_view_proj);
         }
         if let (true, Some(ts)) = (plan.texture_space, &mut self.texture_space) {
             let drawn = texture_space::Drawn {
@@ -194,7 +213,7 @@ impl HeadRenderer {
             let map = ts.diffuse(ctx, &self.physical, &plan.physical, drawn);
             self.physical.set_irradiance(map);
         }
-        let targets = if plan.offscreen {
+        let targets = if plan.sss || plan.tone_map_after {
             let (w, h) = plan.size;
             self.post.targets(ctx, w, h).map(TargetIds::of)
         } else {
@@ -211,12 +230,13 @@ impl HeadRenderer {
         }
         // The head: straight into `pass`, or into the HDR target, whose
         // alpha 0 marks the background for the tone mapper.
-        let head_target = targets.map_or(pass, |t| Some(t.hdr_pass));
-        self.head_pass(ctx, &plan, head_target, targets.is_some());
+        let hdr_pass = targets.filter(|_| plan.tone_map_after).map(|t| t.hdr_pass);
+        let head_target = hdr_pass.or(pass);
+        self.head_pass(ctx, &plan, head_target, hdr_pass.is_some());
         if let Some(marker) = marker {
             marker_pass(ctx, marker, f, head_target, plan.aspect);
         }
-        if targets.is_some() {
+        if hdr_pass.is_some() {
             self.tone_map_pass(ctx, &plan, pass);
         }
     }
@@ -258,6 +278,7 @@ impl HeadRenderer {
             u_terms: skin.material.u_terms,
             u_options: options.lanes(),
             u_viewport: [1.0 / size.0 as f32, 1.0 / size.1 as f32, 0.0, 0.0],
+            u_exposure: [if t.hdr { t.exposure_scale() } else { 1.0 }, 0.0, 0.0, 0.0],
             u_local: if texture_space {
                 let [r, g, b] = texture_space::level_weights()[0];
                 [r, g, b, 0.0]
@@ -267,18 +288,19 @@ impl HeadRenderer {
             u_light_view_proj: light_view_proj.unwrap_or(Mat4::IDENTITY),
         };
         let sss = diffusion == Diffusion::ScreenSpace && f.head_pass.is_none();
+        let head_pass = f.head_pass.or(match diffusion {
+            // The corrected model with shadows: the physical program's
+            // local pass, which has the depth map.
+            Diffusion::None => options.shadows.then_some(Pass::Local),
+            Diffusion::PreIntegrated => Some(Pass::PreIntegrated),
+            Diffusion::ScreenSpace => Some(Pass::Screen),
+            Diffusion::TextureSpace => Some(Pass::Texture),
+        });
         Plan {
             model,
             paper_fast: technique::paper_path(&t, f.terms) == PaperPath::Fast,
             technique: t,
-            head_pass: f.head_pass.or(match diffusion {
-                // The corrected model with shadows: the physical program's
-                // local pass, which has the depth map.
-                Diffusion::None => options.shadows.then_some(Pass::Local),
-                Diffusion::PreIntegrated => Some(Pass::PreIntegrated),
-                Diffusion::ScreenSpace => Some(Pass::Screen),
-                Diffusion::TextureSpace => Some(Pass::Texture),
-            }),
+            head_pass,
             shadows: options.shadows,
             texture_space,
             skin,
@@ -287,7 +309,9 @@ impl HeadRenderer {
             size,
             aspect: width / height.max(1.0),
             sss,
-            offscreen: t.hdr || sss,
+            // The physical program tone maps in its own pass; the skin
+            // program writes linear colour for the tone-mapping pass.
+            tone_map_after: t.hdr && head_pass.is_none(),
             // Outside the view the head costs nothing; small on screen it is
             // drawn with the decimated mesh.
             visible: visibility::sphere_visible(&f.view_proj, &self.sphere),
@@ -297,11 +321,22 @@ impl HeadRenderer {
     }
 
     /// The light's depth map: each texel the distance from the light to the
-    /// first surface it meets (src/scene/shadow.rs).
-    fn depth_map_pass(&self, ctx: &mut dyn RenderingBackend, plan: &Plan, light_view_proj: Mat4) {
-        let Some(dm) = &self.depth_map else {
+    /// first surface it meets (src/scene/shadow.rs); kept while the light
+    /// holds still.
+    fn depth_map_pass(
+        &mut self,
+        ctx: &mut dyn RenderingBackend,
+        plan: &Plan,
+        light: Vec3,
+        light_view_proj: Mat4,
+    ) {
+        let Some(dm) = &mut self.depth_map else {
             return;
         };
+        if dm.drawn == Some((light, light_view_proj)) {
+            return;
+        }
+        dm.drawn = Some((light, light_view_proj));
         let c = DEPTH_MAP_EMPTY;
         ctx.begin_pass(Some(dm.pass), PassAction::clear_color(c, c, c, 1.0));
         if let Some((bindings, count)) = self.skin.geometry(false) {
@@ -327,15 +362,15 @@ impl HeadRenderer {
         if plan.visible {
             let key = physical::Key {
                 pass: Pass::Irradiance,
-                linear: true,
+                output: Output::Linear,
             };
             self.physical.draw(ctx, key, plan.lod, &plan.physical);
         }
         ctx.end_render_pass();
     }
 
-    /// The shaded head into `target` (None: the window); linear for an
-    /// offscreen float target, else each model's own output encoding.
+    /// The shaded head into `target` (None: the window); linear for the
+    /// HDR target, else each model's own display output.
     fn head_pass(
         &self,
         ctx: &mut dyn RenderingBackend,
@@ -360,7 +395,15 @@ impl HeadRenderer {
                     &plan.skin,
                 ),
                 Some(pass) => {
-                    let key = physical::Key { pass, linear };
+                    let t = plan.technique;
+                    let output = if linear {
+                        Output::Linear
+                    } else if t.hdr && t.aces {
+                        Output::DisplayAces
+                    } else {
+                        Output::Display
+                    };
+                    let key = physical::Key { pass, output };
                     self.physical.draw(ctx, key, plan.lod, &plan.physical)
                 }
             }
@@ -430,8 +473,10 @@ struct Plan {
     texture_space: bool,
     /// The depth map casts shadows this frame.
     shadows: bool,
-    /// The head goes into the HDR target and is tone mapped out.
-    offscreen: bool,
+    /// The head goes into the HDR target and is tone mapped out of it
+    /// (the skin program with HDR; the physical program tone maps in its
+    /// own pass).
+    tone_map_after: bool,
     visible: bool,
     lod: bool,
     /// The pixels the head can cover: the full-screen passes shade only

@@ -93,6 +93,8 @@ struct Allocs {
 struct Scripted {
     frames: u64,
     still: bool,
+    /// The light stays at the path's start while the camera moves.
+    hold_light: bool,
     screenshot: Option<PathBuf>,
     /// The screenshot's size.
     capture_size: (u32, u32),
@@ -210,7 +212,7 @@ impl Stage {
         for note in textures::fit_head(&mut head, info.max_texture_size) {
             eprintln!("note: {note}");
         }
-        let heads = HeadRenderer::new(&mut *ctx, &info, &head, &[])?;
+        let heads = HeadRenderer::new(&mut *ctx, &info, &head)?;
         let marker = Marker::new(&mut *ctx, info.dialect)?;
         let hud = Hud::new(&mut *ctx, info.dialect)?;
         let timer = timer::supported(&info.version).then(GpuTimer::create);
@@ -224,6 +226,7 @@ impl Stage {
         let scripted = opts.frames.map(|frames| Scripted {
             frames,
             still: opts.still,
+            hold_light: opts.hold_light,
             screenshot: opts.screenshot.clone(),
             capture_size: (opts.width, opts.height),
         });
@@ -512,7 +515,11 @@ impl EventHandler for Stage {
             let i = if run.still { 0 } else { self.timing.frame };
             let (camera, light) = path::pose(&self.start_pose.0, &self.start_pose.1, i);
             self.scene.camera = camera;
-            self.scene.light = light;
+            self.scene.light = if run.hold_light {
+                path::pose(&self.start_pose.0, &self.start_pose.1, 0).1
+            } else {
+                light
+            };
         } else if !self.controls.apply(&mut self.scene, dt, self.window_size.1) {
             window::order_quit();
         }

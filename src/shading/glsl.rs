@@ -58,6 +58,7 @@ pub const FLAT_FRAG: &str = include_str!("../../shaders/flat.frag");
 pub const UNLIT_FRAG: &str = include_str!("../../shaders/unlit.frag");
 pub const BLINN_FRAG: &str = include_str!("../../shaders/blinn.frag");
 pub const SKIN_PHYSICAL: &str = include_str!("../../shaders/skin_physical.glsl");
+pub const TONEMAP_GLSL: &str = include_str!("../../shaders/tonemap.glsl");
 pub const SKIN_PHYSICAL_FRAG: &str = include_str!("../../shaders/skin_physical.frag");
 pub const POST_VERT: &str = include_str!("../../shaders/post.vert");
 pub const SSS_BLUR_FRAG: &str = include_str!("../../shaders/sss_blur.frag");
@@ -311,6 +312,17 @@ pub fn capture_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) 
     )
 }
 
+/// What the physical program writes (shaders/skin_physical.frag).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Output {
+    /// Linear colour, for a float target a later pass reads.
+    Linear,
+    /// The display's colour: exposed, clamped, sRGB.
+    Display,
+    /// The same through ACES's curve instead of the clamp.
+    DisplayAces,
+}
+
 /// The passes of the techniques beyond the paper that draw the head
 /// (shaders/skin_physical.frag): name and switch.
 pub const PHYSICAL_PASSES: [(&str, &str); 6] = [
@@ -373,14 +385,17 @@ fn profile_defines() -> Vec<(&'static str, String)> {
 pub fn physical_sources(
     dialect: Dialect,
     pass_switch: &str,
-    linear: bool,
+    output: Output,
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
     let mut defines = vec![(pass_switch, "1".to_string())];
-    if linear {
-        defines.push(("OUTPUT_LINEAR", "1".to_string()));
+    match output {
+        Output::Linear => defines.push(("OUTPUT_LINEAR", "1".to_string())),
+        Output::Display => {}
+        Output::DisplayAces => defines.push(("TONEMAP_ACES", "1".to_string())),
     }
+    defines.push(("ACES_SATURATES", float_literal(ACES_SATURATES)));
     defines.extend(constant_defines(k));
     defines.extend(profile_defines());
     defines.push(("THICKNESS_MM_AT_ONE", float_literal(p.thickness_mm_at_one)));
@@ -397,7 +412,7 @@ pub fn physical_sources(
             dialect,
             Stage::Fragment,
             &defines,
-            &[SKIN_COMMON, SKIN_PHYSICAL, SKIN_PHYSICAL_FRAG],
+            &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
         ),
     )
 }
@@ -460,7 +475,7 @@ pub fn tonemap_sources(dialect: Dialect, aces: bool, k: &SkinConstants) -> (Stri
             dialect,
             Stage::Fragment,
             &defines,
-            &[SKIN_COMMON, TONEMAP_FRAG],
+            &[SKIN_COMMON, TONEMAP_GLSL, TONEMAP_FRAG],
         ),
     )
 }
@@ -523,9 +538,9 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         depth_map_size: 512.0,
     };
     for (name, switch) in PHYSICAL_PASSES {
-        for linear in [false, true] {
-            let (vs, fs) = physical_sources(dialect, switch, linear, k, &p);
-            out.push((format!("physical-{name}-linear{linear}"), vs, fs));
+        for output in [Output::Linear, Output::Display, Output::DisplayAces] {
+            let (vs, fs) = physical_sources(dialect, switch, output, k, &p);
+            out.push((format!("physical-{name}-{output:?}"), vs, fs));
         }
     }
     let most = crate::shading::profile::KERNEL_SAMPLE_COUNTS[2];

@@ -337,6 +337,53 @@ mod tests {
         }
     }
 
+    /// The blur's spread along a slope and its bleed across a step, with
+    /// the soft weight against a hard cut at the same reach (keep 1 below
+    /// it, 0 past it), for the default 11-tap red kernel: the red channel
+    /// spreads farthest. The figures are docs/MODEL.md's table (sss).
+    #[test]
+    fn soft_follow_surface_against_a_hard_cut_on_slopes_and_steps() {
+        use crate::shading::profile;
+        let reach = profile::radius_mm() as f32;
+        let hard = |dz: f32| if dz.abs() < reach { 1.0 } else { 0.0 };
+        let taps = profile::kernel(DEFAULT_SSS_SAMPLES);
+        // The second moment of the blur that reaches a pixel on a surface
+        // turned `deg` from the view, as a share of the facing surface's:
+        // a tap x mm across the screen lies x tan(deg) deeper.
+        let spread = |follow: &dyn Fn(f32) -> f32, deg: f32| -> f32 {
+            let t = deg.to_radians().tan();
+            let m = |f: &dyn Fn(f32) -> f32| -> f32 {
+                taps.iter()
+                    .map(|k| {
+                        let x = k.offset_mm as f32;
+                        k.weight[0] as f32 * f(x * t) * x * x
+                    })
+                    .sum()
+            };
+            m(follow) / m(&|_| 1.0)
+        };
+        let soft = |dz: f32| sss_follow_surface(dz);
+        // What it should keep: a tap x mm across the screen lies x / cos
+        // along the slope, so the profile there is the facing one narrowed
+        // by cos, its second moment by cos².
+        for (deg, want_hard, want_soft) in [(45.0f32, 0.947, 0.609), (70.0, 0.735, 0.179)] {
+            let ideal = deg.to_radians().cos().powi(2);
+            let (h, s) = (spread(&hard, deg), spread(&soft, deg));
+            eprintln!("{deg}°: ideal {ideal:.3}, hard cut {h:.3}, soft weight {s:.3}");
+            assert!((h - want_hard).abs() < 1e-3 && (s - want_soft).abs() < 1e-3);
+            assert!((s - ideal).abs() < (h - ideal).abs());
+        }
+        // A step of a few mm (an eyelid over the eye, the lips): the hard
+        // cut lets the far side through whole, the soft weight in part; a
+        // silhouette's step as deep as the kernel's reach: neither.
+        for (dz, want_soft) in [(1.0, 0.878), (3.0, 0.633), (6.0, 0.265)] {
+            assert_eq!(hard(dz), 1.0);
+            assert!((soft(dz) - want_soft).abs() < 1e-3, "{dz} mm: {}", soft(dz));
+        }
+        assert_eq!((hard(reach), soft(reach)), (0.0, 0.0));
+        assert_eq!((hard(40.0), soft(40.0)), (0.0, 0.0));
+    }
+
     #[test]
     fn looks_round_trip_and_cycle() {
         for l in Look::ALL {

@@ -13,7 +13,7 @@ use crate::assets::HeadAssets;
 use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::uniform_block;
-use crate::shading::glsl::{self, Dialect, PhysicalConstants};
+use crate::shading::glsl::{self, Dialect, Output, PhysicalConstants};
 use crate::shading::{bake, preintegrated};
 
 /// Which pass of shaders/skin_physical.frag (src/shading/glsl.rs PHYSICAL_PASSES).
@@ -43,50 +43,28 @@ impl Pass {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Key {
     pub pass: Pass,
-    /// Linear colour for the HDR target, or sRGB for an 8-bit one.
-    pub linear: bool,
+    pub output: Output,
 }
 
-/// The pipelines the app draws with: each diffusing look's head pass for
-/// both outputs (sss only into its float target), the first passes of the
-/// two blurs, and the local pass that draws `corrected` with shadows.
-pub const APP_KEYS: [Key; 9] = [
-    Key {
-        pass: Pass::PreIntegrated,
-        linear: false,
-    },
-    Key {
-        pass: Pass::PreIntegrated,
-        linear: true,
-    },
-    Key {
-        pass: Pass::Irradiance,
-        linear: true,
-    },
-    Key {
-        pass: Pass::Screen,
-        linear: true,
-    },
-    Key {
-        pass: Pass::Texture,
-        linear: false,
-    },
-    Key {
-        pass: Pass::Texture,
-        linear: true,
-    },
-    Key {
-        pass: Pass::UvIrradiance,
-        linear: true,
-    },
-    Key {
-        pass: Pass::Local,
-        linear: false,
-    },
-    Key {
-        pass: Pass::Local,
-        linear: true,
-    },
+const fn key(pass: Pass, output: Output) -> Key {
+    Key { pass, output }
+}
+
+/// The pipelines the app draws with: each look's head pass for the
+/// display with and without ACES (HDR tone maps in the head pass), the
+/// first passes of the two diffusions, and the local pass (`corrected` with
+/// shadows, and the accuracy run's no-diffusion row).
+pub const APP_KEYS: [Key; 10] = [
+    key(Pass::PreIntegrated, Output::Display),
+    key(Pass::PreIntegrated, Output::DisplayAces),
+    key(Pass::Irradiance, Output::Linear),
+    key(Pass::Screen, Output::Display),
+    key(Pass::Screen, Output::DisplayAces),
+    key(Pass::Texture, Output::Display),
+    key(Pass::Texture, Output::DisplayAces),
+    key(Pass::UvIrradiance, Output::Linear),
+    key(Pass::Local, Output::Display),
+    key(Pass::Local, Output::DisplayAces),
 ];
 
 pub const IMAGES: [&str; 7] = [
@@ -115,6 +93,7 @@ uniform_block! {
         u_terms: [f32; 4] = Float4,
         u_options: [f32; 4] = Float4,
         u_viewport: [f32; 4] = Float4,
+        u_exposure: [f32; 4] = Float4,
         u_local: [f32; 4] = Float4,
         u_light_view_proj: Mat4 = Mat4,
     }
@@ -212,11 +191,11 @@ impl Physical {
         let p = constants();
         let mut pipelines = Vec::new();
         for key in keys {
-            let (vs, fs) = glsl::physical_sources(dialect, key.pass.switch(), key.linear, &k, &p);
+            let (vs, fs) = glsl::physical_sources(dialect, key.pass.switch(), key.output, &k, &p);
             let label = format!(
-                "skin shader ({:?}, linear {}, GLSL {})",
+                "skin shader ({:?}, {:?}, GLSL {})",
                 key.pass,
-                key.linear,
+                key.output,
                 dialect.name()
             );
             // In UV space the winding follows the layout, not the view.

@@ -23,7 +23,7 @@ use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::physical::{self, Pass, Physical};
 use crate::gpu::programs::quad::{self, QUAD_INDICES};
 use crate::gpu::programs::{post, uniform_block};
-use crate::shading::glsl::{self, Dialect, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
+use crate::shading::glsl::{self, Dialect, Output, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
 use crate::shading::profile;
 
 /// The UV maps' edge, texels: at 256 a texel spans about 1 mm of a real
@@ -299,6 +299,11 @@ impl TextureSpace {
         })
     }
 
+    /// The next [`TextureSpace::diffuse`] redraws whatever it is asked for.
+    pub fn forget(&mut self) {
+        self.drawn = None;
+    }
+
     /// D[E] for `drawn`, redrawn only if it changed since the last call:
     /// the irradiance pass in UV space (the physical program, `u`), the
     /// three levels' blurs, their sum.
@@ -368,7 +373,7 @@ impl TextureSpace {
         );
         let key = physical::Key {
             pass: Pass::UvIrradiance,
-            linear: true,
+            output: Output::Linear,
         };
         physical.draw(ctx, key, false, u);
         ctx.end_render_pass();

@@ -10,7 +10,7 @@ use miniquad::{gl, RawId, RenderingBackend, TextureFormat, TextureId, TexturePar
 use crate::assets::HeadAssets;
 use crate::gpu::frame::{Frame, HeadRenderer};
 use crate::gpu::gl::context;
-use crate::gpu::programs::physical::{self, Pass};
+use crate::gpu::programs::physical::Pass;
 use crate::scene::camera::OrbitCamera;
 use crate::shading::technique::{Look, Technique};
 use crate::shading::Terms;
@@ -56,31 +56,11 @@ pub struct Outcome {
     pub images: Vec<Vec<Vec<u8>>>,
 }
 
-/// The extra pipelines: `Local` and `Texture`, for both outputs.
-pub const EXTRA_KEYS: [physical::Key; 4] = [
-    physical::Key {
-        pass: Pass::Local,
-        linear: false,
-    },
-    physical::Key {
-        pass: Pass::Local,
-        linear: true,
-    },
-    physical::Key {
-        pass: Pass::Texture,
-        linear: false,
-    },
-    physical::Key {
-        pass: Pass::Texture,
-        linear: true,
-    },
-];
-
 /// Draws every shot of every pose offscreen, in the current context (the
 /// accuracy run's window, src/tools/accuracy/gpu.rs: one window per process).
 pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, String> {
     let info = context::query(ctx, None);
-    let mut heads = HeadRenderer::new(ctx, &info, &req.head, &EXTRA_KEYS)?;
+    let mut heads = HeadRenderer::new(ctx, &info, &req.head)?;
     let (w, h) = (req.width, req.height);
     let params = |format| TextureParams {
         format,

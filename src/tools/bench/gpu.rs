@@ -73,6 +73,11 @@ pub struct BenchStage {
     gl: GlInfo,
     /// The head in every look; its skin program holds the permutations.
     heads: HeadRenderer,
+    /// A renderer of its own for each variant whose light holds still
+    /// (Pose::CameraOnly), by name: its maps stay as the app keeps them
+    /// from frame to frame, where in the shared one every other variant's
+    /// light redraws them between its frames.
+    held: Vec<(&'static str, HeadRenderer)>,
     /// The surface samples of the diffusion reference and the head's
     /// triangles that shadow them, when a variant draws a look beyond the
     /// paper.
@@ -104,13 +109,15 @@ impl BenchStage {
         let gl = context::query(&*ctx, None);
         let keys = variants::keys(&cfg.variants);
         let skin = Skin::with_keys(&mut *ctx, gl.dialect, head, &keys, true)?;
-        let heads = HeadRenderer::with_skin(
-            &mut *ctx,
-            &gl,
-            head,
-            skin,
-            &crate::tools::accuracy::diffusion_gpu::EXTRA_KEYS,
-        )?;
+        let heads = HeadRenderer::with_skin(&mut *ctx, &gl, head, skin)?;
+        let mut held = Vec::new();
+        for v in &cfg.variants {
+            if v.pose == Pose::CameraOnly && matches!(v.draw, Draw::Frame { .. }) {
+                let skin = Skin::with_keys(&mut *ctx, gl.dialect, head, &[keys[0]], false)?;
+                let r = HeadRenderer::with_skin(&mut *ctx, &gl, head, skin)?;
+                held.push((v.name, r));
+            }
+        }
         let any_frame = cfg
             .variants
             .iter()
@@ -151,6 +158,7 @@ impl BenchStage {
             ctx,
             gl,
             heads,
+            held,
             texels,
             baselines,
             timer,
@@ -182,6 +190,14 @@ impl BenchStage {
         (camera, light)
     }
 
+    /// The renderer that draws `v`.
+    fn renderer(&mut self, v: &Variant) -> &mut HeadRenderer {
+        match self.held.iter_mut().find(|(name, _)| *name == v.name) {
+            Some((_, r)) => r,
+            None => &mut self.heads,
+        }
+    }
+
     /// One variant at one pose, into `pass` (None: the window).
     fn render(&mut self, pass: Option<RenderPass>, v: &Variant, frame: u64) {
         let (camera, light) = self.pose(v.pose, frame);
@@ -195,7 +211,6 @@ impl BenchStage {
             v.terms,
             light_color,
         );
-        let ctx = &mut *self.ctx;
         if let Draw::Frame { look, technique } = v.draw {
             let f = Frame {
                 view_proj,
@@ -206,9 +221,21 @@ impl BenchStage {
                 terms: v.terms,
                 head_pass: self.reference_pass.then_some(Pass::Texture),
             };
-            self.heads.draw(ctx, &f, pass, w, h, None);
+            // Fields apart, not renderer(): the context is borrowed beside it.
+            let heads = match self.held.iter_mut().find(|(name, _)| *name == v.name) {
+                Some((_, r)) => r,
+                None => {
+                    // The variant before it may have drawn the maps for the
+                    // same light (each round draws every variant at one
+                    // path frame): its light moves, so it draws them.
+                    self.heads.forget();
+                    &mut self.heads
+                }
+            };
+            heads.draw(&mut *self.ctx, &f, pass, w, h, None);
             return;
         }
+        let ctx = &mut *self.ctx;
         let (r, g, b, a) = BACKGROUND;
         ctx.begin_pass(pass, PassAction::clear_color(r, g, b, a));
         match v.draw {
@@ -290,7 +317,7 @@ impl BenchStage {
                 let id = miniquad::TextureId::from_raw_id(miniquad::RawId::OpenGl(map));
                 for i in frames {
                     let v = self.cfg.variants[i];
-                    self.heads.set_irradiance_map(id);
+                    self.renderer(&v).set_irradiance_map(id);
                     self.reference_pass = true;
                     self.read_back(&v, frame, &mut reference);
                     self.reference_pass = false;

@@ -289,6 +289,24 @@ pub const ALL: &[Variant] = &[
         "Penner's lookup; error vs the diffusion reference",
     ),
     frame(
+        "preintegrated-no-shadows",
+        Look::PreIntegrated,
+        Technique {
+            shadows: Shadows::Off,
+            ..TECHNIQUE
+        },
+        "preintegrated without shadows: what its depth map and filter cost",
+    ),
+    Variant {
+        pose: Pose::CameraOnly,
+        ..frame(
+            "preintegrated-camera-only",
+            Look::PreIntegrated,
+            TECHNIQUE,
+            "preintegrated with the light still: the depth map kept",
+        )
+    },
+    frame(
         "kelemen",
         Look::PreIntegrated,
         Technique {
@@ -365,6 +383,15 @@ pub const ALL: &[Variant] = &[
         FULL,
         "the full tier: tsd + shadows + HDR (ACES) + translucency",
     ),
+    Variant {
+        pose: Pose::CameraOnly,
+        ..frame(
+            "tsd-full-camera-only",
+            Look::TextureSpace,
+            FULL,
+            "the full tier with the light still: UV maps and depth map kept",
+        )
+    },
     frame(
         "sss-full",
         Look::ScreenSpace,
