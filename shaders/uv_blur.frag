@@ -73,8 +73,8 @@ void main() {
             break;
         }
         vec4 k = u_kernel[i];
-        // A gap texel holds (0, 0): a tap between texels comes back
-        // premultiplied by the coverage it saw, so rgb and a sum alike.
+        // A gap texel holds (0, 0), so its rgb and its coverage drop out
+        // of the sums alike (the sources are read nearest).
         vec4 tap = texture2D(u_source, v_uv + k.y * uv_per_mm);
         sum += k.x * tap.rgb;
         weight += k.x * tap.a;

@@ -367,8 +367,8 @@ fn sss_softens_the_face() {
     let corrected = shot(&dir, "corrected", &with(&base, &["--model", "corrected"]));
     let mask = corrected.interior();
     let e_corrected = laplacian_energy(&corrected, &mask);
-    // Measured: corrected 3.96 LSB; sss without HDR 3.38, 3.27, 3.26 with
-    // 11, 17, 25 taps, with HDR 3.12, 2.99, 2.99. The blur spreads only the
+    // Measured: corrected 4.32 LSB; sss without HDR 3.73, 3.62, 3.61 with
+    // 11, 17, 25 taps, with HDR 3.31, 3.19, 3.17. The blur spreads only the
     // irradiance (the albedo's detail stays sharp), so the drop is modest:
     // 15-25%. More taps sample the same profile more finely, so 17 -> 25
     // barely moves; "stays" allows 0.5% either way.

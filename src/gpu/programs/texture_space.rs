@@ -194,14 +194,14 @@ struct Target {
     pass: RenderPass,
 }
 
-fn new_target(ctx: &mut dyn RenderingBackend, size: u32) -> Target {
+fn new_target(ctx: &mut dyn RenderingBackend, size: u32, filter: FilterMode) -> Target {
     let texture = ctx.new_render_texture(TextureParams {
         format: TextureFormat::RGBA16F,
         width: size,
         height: size,
         wrap: TextureWrap::Clamp,
-        min_filter: FilterMode::Linear,
-        mag_filter: FilterMode::Linear,
+        min_filter: filter,
+        mag_filter: filter,
         mipmap_filter: MipmapFilterMode::None,
         ..Default::default()
     });
@@ -254,10 +254,15 @@ impl TextureSpace {
         let stretch_img = stretch_image(head, TSD_SIZE);
         let spacing_mm = median_texel_mm(&stretch_img);
         let stretch = textures::upload(ctx, &stretch_img, Sampling::NearestClamp);
-        let irradiance = new_target(ctx, TSD_SIZE);
-        let scratch = new_target(ctx, TSD_SIZE);
-        let levels = [(); 3].map(|_| new_target(ctx, TSD_SIZE));
-        let diffused = new_target(ctx, TSD_SIZE);
+        // The blurs and the combine read their sources nearest: their taps
+        // lie about a texel apart, and a bilinear fetch costs llvmpipe four
+        // (tsd 9.4 → 6.3 times the floor, the accuracy run's figures
+        // unchanged; docs/PERFORMANCE.md). The head pass reads the sum
+        // between texels: linear.
+        let irradiance = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
+        let scratch = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
+        let levels = [(); 3].map(|_| new_target(ctx, TSD_SIZE, FilterMode::Nearest));
+        let diffused = new_target(ctx, TSD_SIZE, FilterMode::Linear);
         let quad = quad::unit_quad(ctx);
         let reading = |source: TextureId| {
             let mut b = quad.clone();
