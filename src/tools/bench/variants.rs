@@ -360,7 +360,7 @@ pub const ALL: &[Variant] = &[
             hdr: true,
             ..TECHNIQUE
         },
-        "sss 17 into the HDR target, ACES; error vs the reference, tone mapped",
+        "sss 17 with HDR (ACES in the head pass); error vs the reference, tone mapped",
     ),
     frame(
         "tsd",
