@@ -149,8 +149,18 @@ void main() {
 #else
     vec3 DE = u_terms.y * visible * skin_irradiance(NoL);
 #endif
-    vec3 through = translucency_on() ? skin_translucency(NgoL, thickness_mm(), depth_map_on())
-                                     : vec3(0.0);
+    vec3 through = vec3(0.0);
+    float wrap = translucency_on() ? translucency_wrap(NgoL, depth_map_on()) : 0.0;
+    if (depth_map_on()) {
+        // The depth map has no mipmaps, so its fetch may sit in a branch:
+        // where the wrap is 0 (the side facing the light) the thickness and
+        // the transmittance's six exponentials are skipped.
+        if (wrap > 0.0) {
+            through = skin_translucency(wrap, thickness_mm());
+        }
+    } else if (translucency_on()) {
+        through = skin_translucency(wrap, thickness_mm());
+    }
 
     vec3 c = A * (1.0 - F_AVG) * (u_terms.x * u_ambient.rgb + DE + u_terms.y * through)
            + u_terms.z * visible * skin_specular(N, L, V, Cnoise);

@@ -164,8 +164,12 @@ vec3 transmittance(float d) {
 //         showed as bright streaks along the terminator; so no wrap, and
 //         the term fades in over DEPTH_MAP_FADE of -N.L (by eye on the Lee
 //         Perry-Smith scan: streaks gone, back-lit ears still lit).
-vec3 skin_translucency(float NgoL, float d_mm, bool depth_map) {
-    float wrap = depth_map ? smoothstep(DEPTH_MAP_FADE.x, DEPTH_MAP_FADE.y, -NgoL)
-                           : clamp(TRANSLUCENCY_WRAP - NgoL, 0.0, 1.0);
+// The wrap is its own function so that a caller can skip the thickness
+// (a fetch) and the transmittance (six exponentials) where it is 0.
+float translucency_wrap(float NgoL, bool depth_map) {
+    return depth_map ? smoothstep(DEPTH_MAP_FADE.x, DEPTH_MAP_FADE.y, -NgoL)
+                     : clamp(TRANSLUCENCY_WRAP - NgoL, 0.0, 1.0);
+}
+vec3 skin_translucency(float wrap, float d_mm) {
     return u_light_color.rgb * transmittance(d_mm) * wrap;
 }

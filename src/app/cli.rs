@@ -47,7 +47,7 @@ usage: skin-sample [OPTIONS]
   --shadows WHERE        off | diffusion | always: the light's shadows in
                          the looks that diffuse (default), also in
                          corrected, or nowhere
-  --hdr                  render into a float target, tone map (ACES) last
+  --hdr                  linear light, exposure and tone mapping (ACES)
   --tone-map CURVE       with --hdr: aces (default) or clamp to [0, 1]
   --exposure EV          with --hdr: stops of exposure (default 0)
   --light-intensity X    light colour times X (default 1; HDR lets it pass 1)
