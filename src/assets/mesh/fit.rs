@@ -11,7 +11,7 @@
 //! A head facing +X would measure its length instead, about 1.3 times too
 //! wide; `--units` is the way out for such a file.
 
-use glam::Vec3;
+use glam::{DVec3, Vec3};
 
 use crate::assets::mesh::Mesh;
 
@@ -236,15 +236,15 @@ impl Fitted {
 /// uniform scale and a move.
 pub fn fit(mesh: &mut Mesh, scale: &Scale) -> Fitted {
     let Some(m) = measure(&mesh.positions, &mesh.indices) else {
-        let bounds = bounding_centre(&mesh.positions);
-        for p in &mut mesh.positions {
-            *p -= bounds;
-        }
+        let centre = bounding_centre(&mesh.positions).as_dvec3();
+        let mut note =
+            "the mesh has no height to measure: drawn as it is, in file units as mm".to_owned();
+        let mm = within_reach(&mesh.positions, centre, 1.0, &mut note);
+        move_and_scale(&mut mesh.positions, centre, mm);
         return Fitted {
-            mm_per_unit: 1.0,
+            mm_per_unit: mm,
             measure: None,
-            note: "the mesh has no height to measure: drawn as it is, in file units as mm"
-                .to_owned(),
+            note,
         };
     };
     let guess = if m.found {
@@ -274,32 +274,21 @@ pub fn fit(mesh: &mut Mesh, scale: &Scale) -> Fitted {
             ),
         ),
     };
-    let mut mm = if mm.is_finite() && mm > 0.0 { mm } else { 1.0 };
+    let mm = if mm.is_finite() && mm > 0.0 { mm } else { 1.0 };
     let mut note = note;
-    // In f64: a finite f32 less another can overflow.
-    let centre = m.centre().as_dvec3();
-    let reach = mesh
-        .positions
-        .iter()
-        .map(|p| (p.as_dvec3() - centre).length())
-        .fold(0.0, f64::max);
-    if reach * mm as f64 > MAX_REACH_MM {
-        mm = (MAX_REACH_MM / reach) as f32;
-        note += &format!(
-            "; a vertex lies {} file units from the head: scaled by {} instead, to keep \
-             the mesh within {} mm",
-            significant(reach as f32),
-            significant(mm),
-            MAX_REACH_MM
-        );
-    }
-    for p in &mut mesh.positions {
-        *p = ((p.as_dvec3() - centre) * mm as f64).as_vec3();
-    }
+    // Measured in f32, the centre of a mesh spanning most of f32's range
+    // can overflow; the bounding box's cannot.
+    let measured = m.centre().is_finite();
+    let centre = Some(m.centre())
+        .filter(|_| measured)
+        .unwrap_or_else(|| bounding_centre(&mesh.positions))
+        .as_dvec3();
+    let mm = within_reach(&mesh.positions, centre, mm, &mut note);
+    move_and_scale(&mut mesh.positions, centre, mm);
     let centre = centre.as_vec3();
     Fitted {
         mm_per_unit: mm,
-        measure: Some(HeadMeasure {
+        measure: measured.then_some(HeadMeasure {
             crown_y: (m.crown_y - centre.y) * mm,
             breadth: m.breadth * mm,
             depth: m.depth * mm,
@@ -307,6 +296,35 @@ pub fn fit(mesh: &mut Mesh, scale: &Scale) -> Fitted {
             found: m.found,
         }),
         note,
+    }
+}
+
+/// `mm`, or less where a vertex would land farther than MAX_REACH_MM from
+/// `centre` (said in `note`). In f64: a finite f32 less another can
+/// overflow.
+fn within_reach(points: &[Vec3], centre: DVec3, mm: f32, note: &mut String) -> f32 {
+    let reach = points
+        .iter()
+        .map(|p| (p.as_dvec3() - centre).length())
+        .fold(0.0, f64::max);
+    if reach * mm as f64 <= MAX_REACH_MM {
+        return mm;
+    }
+    let mm = (MAX_REACH_MM / reach) as f32;
+    *note += &format!(
+        "; a vertex lies {} file units from the head: scaled by {} instead, to keep \
+         the mesh within {} mm",
+        significant(reach as f32),
+        significant(mm),
+        MAX_REACH_MM
+    );
+    mm
+}
+
+/// Each point less `centre`, times `mm`, in f64.
+fn move_and_scale(points: &mut [Vec3], centre: DVec3, mm: f32) {
+    for p in points {
+        *p = ((p.as_dvec3() - centre) * mm as f64).as_vec3();
     }
 }
 
