@@ -7,6 +7,7 @@ use crate::app::controls::{SceneState, MAX_DT_S};
 use crate::app::stats;
 use crate::scene::camera::{MAX_DISTANCE_MM, MIN_DISTANCE_MM, PITCH_LIMIT_RAD};
 use crate::scene::light::LIGHT_ORBIT_SPEED_RAD_S;
+use crate::shading::technique::Look;
 use crate::util::json::{self, Object};
 
 /// The long form: at least 100,000 frames (docs/ROBUSTNESS.md).
@@ -33,12 +34,14 @@ pub const MAX_RSS_GROWTH_KIB: i64 = 1024;
 /// it quickly. See docs/ROBUSTNESS.md.
 pub const MAX_DRIFT_RATIO: f64 = 1.5;
 
-/// The regular script repeats every this many frames, so every tenth of a
-/// run (a multiple of it) sees the same poses and the same share of each
-/// shading model.
-pub const CYCLE_FRAMES: u64 = 100;
-/// The shading model switches (key M) every this many frames.
+/// The look switches (key M) every this many frames.
 pub const MODEL_PERIOD_FRAMES: u64 = 25;
+/// The regular script repeats every this many frames: one period per look,
+/// so every tenth of a run (a whole number of cycles) sees the same poses
+/// and each look for the same number of frames. The looks cost very
+/// different times per frame, so a tenth with one more period of the
+/// dearest look moves the median by more than the drift limit.
+pub const CYCLE_FRAMES: u64 = MODEL_PERIOD_FRAMES * Look::ALL.len() as u64;
 /// Pixels of drag per frame while the scripted mouse button is down.
 const DRAG_PX_PER_FRAME: f32 = 3.0;
 /// Frames of the resize storm: a new window size every frame.
@@ -226,8 +229,7 @@ pub fn script(plan: &Plan, i: u64, out: &mut Vec<Inject>) {
     }
     let (cx, cy) = (plan.width as f32 * 0.5, plan.height as f32 * 0.5);
     let c = i % CYCLE_FRAMES;
-    // The look switches four times a cycle, so each tenth shows every look
-    // (paper, corrected, preintegrated, sss) equally.
+    // The look switches once a period, so each cycle shows every look once.
     if i.is_multiple_of(MODEL_PERIOD_FRAMES) && i > 0 {
         out.push(Inject::KeyDown(Key::NextModel, false));
         out.push(Inject::KeyUp(Key::NextModel));
@@ -594,6 +596,33 @@ mod tests {
         assert_eq!(counts.suspends, 1);
         assert_eq!(counts.focus_losses, 3);
         assert!(counts.checks >= 7);
+    }
+
+    /// Frames of each look (index into Look::ALL) in a range of frames,
+    /// following the script's key presses from the start as the Stage does.
+    fn frames_per_look(p: &Plan, range: std::ops::Range<u64>) -> Vec<u64> {
+        let (mut look, mut counts, mut buf) = (0, vec![0; Look::ALL.len()], Vec::new());
+        for i in 0..range.end {
+            script(p, i, &mut buf);
+            if buf.contains(&Inject::KeyDown(Key::NextModel, false)) {
+                look = (look + 1) % Look::ALL.len();
+            }
+            if range.contains(&i) {
+                counts[look] += 1;
+            }
+        }
+        counts
+    }
+
+    #[test]
+    fn both_measured_tenths_show_every_look_equally() {
+        for frames in [MIN_FRAMES, QUICK_FRAMES, 12_345] {
+            let p = Plan::new(frames, 64, 48);
+            let first = frames_per_look(&p, p.first_tenth());
+            let last = frames_per_look(&p, p.last_tenth());
+            assert_eq!(first, last, "{frames} frames");
+            assert!(first.iter().all(|&n| n == first[0] && n > 0), "{first:?}");
+        }
     }
 
     #[test]
