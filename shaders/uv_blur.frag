@@ -14,8 +14,9 @@
 //               texel, 0 in the gaps between UV islands
 //   u_stretch   mm of surface per unit of u (rg) and of v (ba), each a
 //               16-bit fixed-point log2 (src/gpu/programs/texture_space.rs)
-//   u_kernel[i] (weight, offset in mm): a Gaussian's taps; u_step.w of them
-//   u_step      xy: the pass's direction, (1, 0) or (0, 1); w: tap count
+//   u_kernel[i] (weight, offset in mm): a Gaussian's taps, UV_TAPS of them
+//               (a constant of each level's pipeline)
+//   u_step      xy: the pass's direction, (1, 0) or (0, 1)
 //   COMBINE: u_level0 the undiffused irradiance (its coverage only),
 //            u_level1..3 the blurred levels, u_weight1..3 their rgb weights
 //
@@ -66,12 +67,10 @@ void main() {
     vec2 uv_per_mm = u_step.xy / mm_per_unit;
     vec3 sum = vec3(0.0);
     float weight = 0.0;
-    // A loop the compiler keeps (the count is a uniform): unrolled, the
-    // fetches' code outgrew llvmpipe's instruction cache (docs/PERFORMANCE.md).
-    for (int i = 0; i < UV_MAX_TAPS; i++) {
-        if (float(i) >= u_step.w) {
-            break;
-        }
+    // The count is the pipeline's constant, not a uniform: llvmpipe runs a
+    // loop that a uniform ends through all of its bound's iterations, so
+    // every pass cost the bound's 32 taps (docs/PERFORMANCE.md).
+    for (int i = 0; i < UV_TAPS; i++) {
         vec4 k = u_kernel[i];
         // A gap texel holds (0, 0), so its rgb and its coverage drop out
         // of the sums alike (the sources are read nearest).

@@ -465,17 +465,27 @@ pub fn sss_blur_sources(dialect: Dialect, max_samples: usize) -> (String, String
 pub const UV_MAX_TAPS: usize = 32;
 pub const STRETCH_LOG2_RANGE: (f32, f32) = (4.0, 14.0);
 
-/// Texture-space diffusion's blur pass (shaders/uv_blur.frag), or with
-/// `combine` its last pass, which sums the levels.
-pub fn uv_blur_sources(dialect: Dialect, combine: bool) -> (String, String) {
+/// A pass of texture-space diffusion (shaders/uv_blur.frag).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UvPass {
+    /// One level's 1-D blur, `taps` wide (a compile-time count: see the
+    /// shader's loop).
+    Blur { taps: usize },
+    /// The last pass, which sums the levels.
+    Combine,
+}
+
+/// Texture-space diffusion's blur or combine pass.
+pub fn uv_blur_sources(dialect: Dialect, pass: UvPass) -> (String, String) {
     let (lo, hi) = STRETCH_LOG2_RANGE;
     let mut defines = vec![
         ("UV_MAX_TAPS", UV_MAX_TAPS.to_string()),
         ("STRETCH_LOG2_MIN", float_literal(lo)),
         ("STRETCH_LOG2_MAX", float_literal(hi)),
     ];
-    if combine {
-        defines.push(("COMBINE", "1".to_string()));
+    match pass {
+        UvPass::Blur { taps } => defines.push(("UV_TAPS", taps.min(UV_MAX_TAPS).to_string())),
+        UvPass::Combine => defines.push(("COMBINE", "1".to_string())),
     }
     (
         assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
@@ -578,9 +588,16 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         let (vs, fs) = tonemap_sources(dialect, aces, k);
         out.push((format!("tonemap-aces{aces}"), vs, fs));
     }
-    for combine in [false, true] {
-        let (vs, fs) = uv_blur_sources(dialect, combine);
-        out.push((format!("uv-blur-combine{combine}"), vs, fs));
+    for (name, pass) in [
+        ("uv-blur-1".to_string(), UvPass::Blur { taps: 1 }),
+        (
+            format!("uv-blur-{UV_MAX_TAPS}"),
+            UvPass::Blur { taps: UV_MAX_TAPS },
+        ),
+        ("uv-combine".to_string(), UvPass::Combine),
+    ] {
+        let (vs, fs) = uv_blur_sources(dialect, pass);
+        out.push((name, vs, fs));
     }
     let (vs, fs) = shadow_sources(dialect, k);
     out.push(("shadow".to_string(), vs, fs));

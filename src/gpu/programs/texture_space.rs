@@ -23,7 +23,7 @@ use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::physical::{self, Pass, Physical};
 use crate::gpu::programs::quad::{self, QUAD_INDICES};
 use crate::gpu::programs::{post, uniform_block};
-use crate::shading::glsl::{self, Dialect, Output, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
+use crate::shading::glsl::{self, Dialect, Output, UvPass, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
 use crate::shading::profile;
 
 /// The UV maps' edge, texels: at 256 a texel spans about 1 mm of a real
@@ -212,7 +212,8 @@ fn new_target(ctx: &mut dyn RenderingBackend, size: u32, filter: FilterMode) -> 
 }
 
 pub struct TextureSpace {
-    blur: Pipeline,
+    /// Each level's blur, its tap count compiled in.
+    blurs: Vec<Pipeline>,
     combine: Pipeline,
     /// The irradiance in UV space, the pass's scratch, the three blurred
     /// levels, and their sum.
@@ -239,20 +240,38 @@ impl TextureSpace {
         head: &HeadAssets,
     ) -> Result<TextureSpace, String> {
         let label = |what: &str| format!("texture-space {what} (GLSL {})", dialect.name());
-        let blur = post::fullscreen_pipeline(
-            ctx,
-            glsl::uv_blur_sources(dialect, false),
-            blur_meta(),
-            &label("blur"),
-        )?;
         let combine = post::fullscreen_pipeline(
             ctx,
-            glsl::uv_blur_sources(dialect, true),
+            glsl::uv_blur_sources(dialect, UvPass::Combine),
             combine_meta(),
             &label("combine"),
         )?;
         let stretch_img = stretch_image(head, TSD_SIZE);
         let spacing_mm = median_texel_mm(&stretch_img);
+        let kernels: Vec<Vec<[f32; 4]>> = level_variances()
+            .iter()
+            .map(|&v| gaussian_kernel(v, spacing_mm))
+            .collect();
+        // A pipeline per tap count (levels of one count share it).
+        let mut pipelines: Vec<(usize, Pipeline)> = Vec::new();
+        let mut blurs = Vec::new();
+        for kernel in &kernels {
+            let taps = kernel.len();
+            let pipeline = match pipelines.iter().find(|(n, _)| *n == taps) {
+                Some(&(_, p)) => p,
+                None => {
+                    let p = post::fullscreen_pipeline(
+                        ctx,
+                        glsl::uv_blur_sources(dialect, UvPass::Blur { taps }),
+                        blur_meta(),
+                        &label(&format!("blur, {taps} taps")),
+                    )?;
+                    pipelines.push((taps, p));
+                    p
+                }
+            };
+            blurs.push(pipeline);
+        }
         let stretch = textures::upload(ctx, &stretch_img, Sampling::NearestClamp);
         // The blurs and the combine read their sources nearest: their taps
         // lie about a texel apart, and a bilinear fetch costs llvmpipe four
@@ -285,12 +304,8 @@ impl TextureSpace {
             levels[1].texture,
             levels[2].texture,
         ];
-        let kernels = level_variances()
-            .iter()
-            .map(|&v| gaussian_kernel(v, spacing_mm))
-            .collect();
         Ok(TextureSpace {
-            blur,
+            blurs,
             combine,
             irradiance,
             scratch,
@@ -328,14 +343,14 @@ impl TextureSpace {
             let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
             k[..kernel.len()].copy_from_slice(kernel);
             for (axis, pass) in [(0, self.scratch.pass), (1, level.pass)] {
-                let mut step = [0.0, 0.0, 0.0, kernel.len() as f32];
+                let mut step = [0.0; 4];
                 step[axis] = 1.0;
                 let u = BlurUniforms {
                     u_step: step,
                     u_kernel: k,
                 };
                 ctx.begin_pass(Some(pass), PassAction::Nothing);
-                ctx.apply_pipeline(&self.blur);
+                ctx.apply_pipeline(&self.blurs[l]);
                 ctx.apply_bindings(&self.blur_bindings[2 * l + axis]);
                 ctx.apply_uniforms(UniformsSource::table(&u));
                 ctx.draw(0, QUAD_INDICES, 1);
