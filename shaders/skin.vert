@@ -4,8 +4,9 @@
 // normal map's normals directly. The vectors stay unnormalised: a point
 // light's vector is linear across a triangle, and the fragment normalises.
 //
-// UV_SPACE (texture-space diffusion's irradiance pass) places each vertex at
-// its texture coordinates instead of projecting it.
+// UV_SPACE places each vertex at its texture coordinates instead of
+// projecting it; with UV_GEOMETRY it also hands on the world-space tangent
+// frame (texture-space diffusion's surface maps, uv_geometry.frag).
 //
 // Spaces: in_pos, in_normal, in_tangent are in model space; u_light_pos and
 // u_eye_pos in world space. u_model is a rotation, uniform scale and
@@ -27,6 +28,11 @@ OUT vec3 v_light_ts; // surface-to-light, tangent space, unnormalised
 OUT vec3 v_view_ts;  // surface-to-eye, tangent space, unnormalised
 OUT float v_curvature;
 OUT vec3 v_world;    // world position, mm: the light's depth map (shadow.frag)
+#ifdef UV_GEOMETRY
+OUT vec3 v_frame_t;  // world-space tangent, bitangent and normal
+OUT vec3 v_frame_b;
+OUT vec3 v_frame_n;
+#endif
 
 void main() {
     vec4 world = u_model * vec4(in_pos, 1.0);
@@ -42,6 +48,11 @@ void main() {
     v_uv = in_uv;
     v_curvature = in_curvature;
     v_world = world.xyz;
+#ifdef UV_GEOMETRY
+    v_frame_t = t;
+    v_frame_b = b;
+    v_frame_n = n;
+#endif
 #ifdef UV_SPACE
     // Texture-space diffusion draws the surface unwrapped: each point at its
     // texel, so the fragment stage lights the texture's texels.

@@ -5,10 +5,12 @@
 //   PASS_IRRADIANCE   screen-space scattering's first pass: the irradiance
 //                     E into rgb, the view depth in mm into alpha (a float
 //                     target), for the blur (sss_blur.frag) to spread
-//   PASS_UV_IRRADIANCE  texture-space diffusion's first pass, drawn in UV
-//                     space (skin.vert with UV_SPACE): E into rgb, 1 into
+//   PASS_UV_IRRADIANCE  texture-space diffusion's first pass, a full-screen
+//                     quad over the UV map (post.vert): E into rgb, 1 into
 //                     alpha where the head covers the texel, for the UV
-//                     blur (uv_blur.frag) to spread
+//                     blur (uv_blur.frag) to spread; the surface at each
+//                     texel from the maps uv_geometry.frag baked
+//                     (u_geometry_*), so the mesh is not drawn again
 //   otherwise         the shaded head, with D[E] from
 //     DIFFUSE_LOCAL          E itself: no diffusion (the corrected model's
 //                            diffuse, without the paper's jitter)
@@ -26,7 +28,8 @@
 //                     image between the head and the display)
 //
 // Inputs from skin.vert, tangent space: v_light_ts, v_view_ts (unnormalised);
-// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm.
+// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm. From
+// post.vert (PASS_UV_IRRADIANCE): v_uv alone.
 
 uniform sampler2D u_albedo;     // the three layers' blend, linear, stored as
                                 // sqrt (src/shading/bake.rs albedo())
@@ -49,10 +52,16 @@ uniform mat4 u_light_view_proj; // the depth map's projection (src/scene/shadow.
 uniform vec3 u_light_pos;       // mm, as in skin.vert
 
 IN vec2 v_uv;
+#ifdef PASS_UV_IRRADIANCE
+uniform sampler2D u_geometry_position; // world mm; a: 1 where covered
+uniform sampler2D u_geometry_normal;   // normal-mapped, world space
+uniform sampler2D u_geometry_face;     // the interpolated vertex normal
+#else
 IN vec3 v_light_ts;
 IN vec3 v_view_ts;
 IN float v_curvature;
 IN vec3 v_world;
+#endif
 
 #ifdef DIFFUSE_PREINTEGRATED
 // Penner and Borshukov 2011, "Pre-Integrated Skin Shading" (GPU Pro 2): the
@@ -70,11 +79,11 @@ vec3 preintegrated(float NoL, float curvature) {
 }
 #endif
 
-// Where this point falls in the light's depth map (uv) and how far it is
-// from the light (z, mm).
-vec3 in_depth_map() {
-    vec4 p = u_light_view_proj * vec4(v_world, 1.0);
-    return vec3(p.xy / p.w * 0.5 + 0.5, distance(u_light_pos, v_world));
+// Where the point `world` (mm) falls in the light's depth map (uv) and how
+// far it is from the light (z, mm).
+vec3 in_depth_map(vec3 world) {
+    vec4 p = u_light_view_proj * vec4(world, 1.0);
+    return vec3(p.xy / p.w * 0.5 + 0.5, distance(u_light_pos, world));
 }
 
 // The tissue the light crossed to reach this point, mm: from the head's
@@ -83,9 +92,9 @@ vec3 in_depth_map() {
 // first surface the light meets on its way (Jimenez et al. 2010, sec. 3;
 // skin_physical.glsl thickness_through, which says what a texel without a
 // surface gives).
-float thickness_mm() {
+float thickness_mm(vec3 world) {
     if (depth_map_on()) {
-        vec3 p = in_depth_map();
+        vec3 p = in_depth_map(world);
         return thickness_through(texture2D(u_depth_map, p.xy).r, p.z);
     }
     return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
@@ -96,12 +105,12 @@ float thickness_mm() {
 // Maps") of the light's depth map over the 2 x 2 texels around it, each lit
 // where its first surface is not nearer the light than this point, less the
 // bias (skin_physical.glsl shadow_bias_mm), blended bilinearly.
-float light_visibility(float NgoL) {
+float light_visibility(float NgoL, vec3 world) {
     if (!shadows_on() || NgoL <= 0.0) {
         // Facing away the surface shades itself; the lobes are 0 there.
         return 1.0;
     }
-    vec3 p = in_depth_map();
+    vec3 p = in_depth_map(world);
     float z = p.z - shadow_bias_mm(NgoL);
     vec2 texel = p.xy * DEPTH_MAP_SIZE - 0.5;
     vec2 base = floor(texel);
@@ -115,6 +124,22 @@ float light_visibility(float NgoL) {
     return mix(mix(s00, s10, f.x), mix(s01, s11, f.x), f.y);
 }
 
+#ifdef PASS_UV_IRRADIANCE
+// The same E as the head pass's, in world space: the texel's surface from
+// the baked maps (the frame the head pass works in is a rotation of it).
+void main() {
+    vec4 P = texture2D(u_geometry_position, v_uv);
+    if (P.a < 0.5) {
+        FRAG_COLOR = vec4(0.0);
+        return;
+    }
+    vec3 N = texture2D(u_geometry_normal, v_uv).xyz;
+    vec3 Ng = texture2D(u_geometry_face, v_uv).xyz;
+    vec3 L = normalize_or(u_light_pos - P.xyz, N);
+    float visible = light_visibility(dot(Ng, L), P.xyz);
+    FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(dot(N, L)), 1.0);
+}
+#else
 // The normal-mapped normal, and L from the interpolated light vector.
 vec3 surface_normal() {
     return normalize_or(texture2D(u_normal_map, v_uv).xyz * 2.0 - 1.0, vec3(0.0, 0.0, 1.0));
@@ -126,13 +151,11 @@ void main() {
     float NoL = dot(N, L);
     // The geometric normal is z in tangent space.
     float NgoL = normalize_or(v_light_ts, vec3(0.0, 0.0, 1.0)).z;
-    float visible = light_visibility(NgoL);
+    float visible = light_visibility(NgoL, v_world);
 
 #if defined(PASS_IRRADIANCE)
     // gl_FragCoord.w is 1 / clip w, and clip w is the view depth.
     FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(NoL), 1.0 / gl_FragCoord.w);
-#elif defined(PASS_UV_IRRADIANCE)
-    FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(NoL), 1.0);
 #else
     vec3 V = normalize_or(v_view_ts, N);
     vec3 A = texture2D(u_albedo, v_uv).rgb;
@@ -156,10 +179,10 @@ void main() {
         // where the wrap is 0 (the side facing the light) the thickness and
         // the transmittance's six exponentials are skipped.
         if (wrap > 0.0) {
-            through = skin_translucency(wrap, thickness_mm());
+            through = skin_translucency(wrap, thickness_mm(v_world));
         }
     } else if (translucency_on()) {
-        through = skin_translucency(wrap, thickness_mm());
+        through = skin_translucency(wrap, thickness_mm(v_world));
     }
 
     vec3 c = A * (1.0 - F_AVG) * (u_terms.x * u_ambient.rgb + DE + u_terms.y * through)
@@ -171,3 +194,4 @@ void main() {
 #endif
 #endif
 }
+#endif

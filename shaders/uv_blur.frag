@@ -3,11 +3,11 @@
 // the irradiance drawn in UV space (skin_physical.frag PASS_UV_IRRADIANCE)
 // blurred by the profile's Gaussians one after another, each a separable
 // pair of 1-D passes: convolving Gaussians adds their variances, so level
-// i is level i - 1 blurred by the difference of their variances. COMBINE
-// then sums the blurred levels with the profile's weights into the wide
-// part of D[E], which the head pass reads at its texture coordinates
-// (DIFFUSE_TEXTURE); the Gaussians narrower than a texel it adds from its
-// own pixel's E (skin_physical.frag u_local).
+// i is level i - 1 blurred by the difference of their variances. The last
+// level's second pass (COMBINE) also sums the two levels with the
+// profile's weights into the wide part of D[E], which the head pass reads
+// at its texture coordinates (DIFFUSE_TEXTURE); the Gaussians narrower than
+// half a texel it adds from its own pixel's E (skin_physical.frag u_local).
 //
 // Inputs:
 //   u_source    rgb: irradiance (linear); a: 1 where the head covers the
@@ -18,7 +18,8 @@
 //               (a constant of each level's pipeline)
 //   u_step      xy: the pass's direction, (1, 0) or (0, 1)
 //   COMBINE: u_level0 the undiffused irradiance (its coverage only),
-//            u_level1..3 the blurred levels, u_weight1..3 their rgb weights
+//            u_level1 the first level; u_weight1, u_weight2 the two
+//            levels' rgb weights
 //
 // What it fakes: neighbours in the UV layout are neighbours on the surface
 // only inside an island. Taps in a gap are left out and the rest
@@ -27,49 +28,36 @@
 // no black; an island closer than the kernel's reach to another one takes
 // some of its light across the gap.
 
-#ifdef COMBINE
-uniform sampler2D u_level0;
-uniform sampler2D u_level1;
-uniform sampler2D u_level2;
-uniform sampler2D u_level3;
-uniform vec4 u_weight1;
-uniform vec4 u_weight2;
-uniform vec4 u_weight3;
-#else
 uniform sampler2D u_source;
 uniform sampler2D u_stretch;
 uniform vec4 u_step;
 uniform vec4 u_kernel[UV_MAX_TAPS];
+#ifdef COMBINE
+uniform sampler2D u_level0;
+uniform sampler2D u_level1;
+uniform vec4 u_weight1;
+uniform vec4 u_weight2;
 #endif
 
 IN vec2 v_uv;
 
-#ifndef COMBINE
 // 16-bit fixed point of log2(mm per unit) over [STRETCH_LOG2_MIN,
 // STRETCH_LOG2_MAX], high byte first.
 float unpack_log2(vec2 hi_lo) {
     float t = dot(hi_lo, vec2(255.0 * 256.0, 255.0)) / 65535.0;
     return mix(STRETCH_LOG2_MIN, STRETCH_LOG2_MAX, t);
 }
-#endif
 
 void main() {
-#ifdef COMBINE
-    vec4 e1 = texture2D(u_level1, v_uv);
-    vec3 d = u_weight1.rgb * e1.rgb
-           + u_weight2.rgb * texture2D(u_level2, v_uv).rgb
-           + u_weight3.rgb * texture2D(u_level3, v_uv).rgb;
-    FRAG_COLOR = vec4(d, max(texture2D(u_level0, v_uv).a, e1.a));
-#else
     vec4 s = texture2D(u_stretch, v_uv);
     // uv per mm along this pass's direction, where this texel lies.
     float mm_per_unit = exp2(dot(u_step.xy, vec2(unpack_log2(s.rg), unpack_log2(s.ba))));
     vec2 uv_per_mm = u_step.xy / mm_per_unit;
     vec3 sum = vec3(0.0);
     float weight = 0.0;
-    // The count is the pipeline's constant, not a uniform: llvmpipe runs a
-    // loop that a uniform ends through all of its bound's iterations, so
-    // every pass cost the bound's 32 taps (docs/PERFORMANCE.md).
+    // The count is the pipeline's constant, not a uniform: llvmpipe ran a
+    // loop that a uniform ends at the cost of its bound's 32 taps whatever
+    // the count (docs/PERFORMANCE.md).
     for (int i = 0; i < UV_TAPS; i++) {
         vec4 k = u_kernel[i];
         // A gap texel holds (0, 0), so its rgb and its coverage drop out
@@ -78,6 +66,12 @@ void main() {
         sum += k.x * tap.rgb;
         weight += k.x * tap.a;
     }
-    FRAG_COLOR = weight > 0.0 ? vec4(sum / weight, 1.0) : vec4(0.0);
+    vec4 blurred = weight > 0.0 ? vec4(sum / weight, 1.0) : vec4(0.0);
+#ifdef COMBINE
+    vec4 e1 = texture2D(u_level1, v_uv);
+    FRAG_COLOR = vec4(u_weight1.rgb * e1.rgb + u_weight2.rgb * blurred.rgb,
+                      max(texture2D(u_level0, v_uv).a, e1.a));
+#else
+    FRAG_COLOR = blurred;
 #endif
 }

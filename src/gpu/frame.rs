@@ -128,6 +128,7 @@ impl HeadRenderer {
             Sampling::BilinearClamp,
         );
         let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &physical::APP_KEYS, black)?;
+        let mut depth_map_texture = None;
         let depth_map = if caps.float_targets {
             let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
             let label = format!("light depth map (GLSL {})", gl.dialect.name());
@@ -147,6 +148,7 @@ impl HeadRenderer {
             let color = ctx.new_render_texture(params(TextureFormat::RGBA16F, FilterMode::Nearest));
             let depth = ctx.new_render_texture(params(TextureFormat::Depth, FilterMode::Nearest));
             physical.set_depth_map(color);
+            depth_map_texture = Some(color);
             Some(DepthMap {
                 pipeline,
                 pass: ctx.new_render_pass(color, Some(depth)),
@@ -156,7 +158,11 @@ impl HeadRenderer {
             None
         };
         let texture_space = if caps.float_targets {
-            Some(TextureSpace::new(ctx, gl.dialect, head)?)
+            let mut ts = TextureSpace::new(ctx, gl.dialect, head, &skin, black)?;
+            if let Some(t) = depth_map_texture {
+                ts.set_depth_map(t);
+            }
+            Some(ts)
         } else {
             None
         };
@@ -210,7 +216,7 @@ impl HeadRenderer {
                 diffuse_term: plan.physical.u_terms[1],
                 shadows: plan.shadows,
             };
-            let map = ts.diffuse(ctx, &self.physical, &plan.physical, drawn);
+            let map = ts.diffuse(ctx, &plan.physical, drawn);
             self.physical.set_irradiance(map);
         }
         let targets = if plan.sss || plan.tone_map_after {

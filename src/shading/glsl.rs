@@ -65,6 +65,7 @@ pub const POST_VERT: &str = include_str!("../../shaders/post.vert");
 pub const SSS_BLUR_FRAG: &str = include_str!("../../shaders/sss_blur.frag");
 pub const TONEMAP_FRAG: &str = include_str!("../../shaders/tonemap.frag");
 pub const UV_BLUR_FRAG: &str = include_str!("../../shaders/uv_blur.frag");
+pub const UV_GEOMETRY_FRAG: &str = include_str!("../../shaders/uv_geometry.frag");
 pub const SHADOW_FRAG: &str = include_str!("../../shaders/shadow.frag");
 
 /// The version line and the dialect macros. `highp` everywhere precision
@@ -326,13 +327,12 @@ pub enum Output {
 
 /// The passes of the techniques beyond the paper that draw the head
 /// (shaders/skin_physical.frag): name and switch.
-pub const PHYSICAL_PASSES: [(&str, &str); 6] = [
+pub const PHYSICAL_PASSES: [(&str, &str); 5] = [
     ("local", "DIFFUSE_LOCAL"),
     ("preintegrated", "DIFFUSE_PREINTEGRATED"),
     ("irradiance", "PASS_IRRADIANCE"),
     ("screen", "DIFFUSE_SCREEN"),
     ("texture", "DIFFUSE_TEXTURE"),
-    ("uv-irradiance", "PASS_UV_IRRADIANCE"),
 ];
 
 /// Numbers the techniques beyond the paper take as `#define`s, from their
@@ -410,9 +410,6 @@ pub fn physical_sources(
     }
     defines.push(("ACES_SATURATES", float_literal(ACES_SATURATES)));
     defines.extend(physical_defines(k, p));
-    if pass_switch == "PASS_UV_IRRADIANCE" {
-        defines.push(("UV_SPACE", "1".to_string()));
-    }
     (
         assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
         assemble(
@@ -420,6 +417,47 @@ pub fn physical_sources(
             Stage::Fragment,
             &defines,
             &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
+        ),
+    )
+}
+
+/// Texture-space diffusion's irradiance pass (skin_physical.frag
+/// PASS_UV_IRRADIANCE): a full-screen quad over the UV map, linear output.
+pub fn uv_irradiance_sources(
+    dialect: Dialect,
+    k: &SkinConstants,
+    p: &PhysicalConstants,
+) -> (String, String) {
+    let mut defines = vec![
+        ("PASS_UV_IRRADIANCE", "1".to_string()),
+        ("OUTPUT_LINEAR", "1".to_string()),
+        ("ACES_SATURATES", float_literal(ACES_SATURATES)),
+    ];
+    defines.extend(physical_defines(k, p));
+    (
+        assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &defines,
+            &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
+        ),
+    )
+}
+
+/// The surface maps texture-space diffusion lights (shaders/uv_geometry.frag):
+/// the mesh in UV space with its tangent frame.
+pub fn uv_geometry_sources(dialect: Dialect, k: &SkinConstants) -> (String, String) {
+    let mut defines = constant_defines(k).to_vec();
+    defines.push(("UV_SPACE", "1".to_string()));
+    defines.push(("UV_GEOMETRY", "1".to_string()));
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        assemble(
+            dialect,
+            Stage::Fragment,
+            &defines,
+            &[SKIN_COMMON, UV_GEOMETRY_FRAG],
         ),
     )
 }
@@ -465,17 +503,16 @@ pub fn sss_blur_sources(dialect: Dialect, max_samples: usize) -> (String, String
 pub const UV_MAX_TAPS: usize = 32;
 pub const STRETCH_LOG2_RANGE: (f32, f32) = (4.0, 14.0);
 
-/// A pass of texture-space diffusion (shaders/uv_blur.frag).
+/// A pass of texture-space diffusion (shaders/uv_blur.frag): a 1-D blur
+/// `taps` wide (a compile-time count: see the shader's loop), which with
+/// `combine` also sums the levels (the last pass).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum UvPass {
-    /// One level's 1-D blur, `taps` wide (a compile-time count: see the
-    /// shader's loop).
-    Blur { taps: usize },
-    /// The last pass, which sums the levels.
-    Combine,
+pub struct UvPass {
+    pub taps: usize,
+    pub combine: bool,
 }
 
-/// Texture-space diffusion's blur or combine pass.
+/// Texture-space diffusion's blur pass.
 pub fn uv_blur_sources(dialect: Dialect, pass: UvPass) -> (String, String) {
     let (lo, hi) = STRETCH_LOG2_RANGE;
     let mut defines = vec![
@@ -483,9 +520,9 @@ pub fn uv_blur_sources(dialect: Dialect, pass: UvPass) -> (String, String) {
         ("STRETCH_LOG2_MIN", float_literal(lo)),
         ("STRETCH_LOG2_MAX", float_literal(hi)),
     ];
-    match pass {
-        UvPass::Blur { taps } => defines.push(("UV_TAPS", taps.min(UV_MAX_TAPS).to_string())),
-        UvPass::Combine => defines.push(("COMBINE", "1".to_string())),
+    defines.push(("UV_TAPS", pass.taps.clamp(1, UV_MAX_TAPS).to_string()));
+    if pass.combine {
+        defines.push(("COMBINE", "1".to_string()));
     }
     (
         assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
@@ -579,6 +616,10 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
             out.push((format!("physical-{name}-{output:?}"), vs, fs));
         }
     }
+    let (vs, fs) = uv_irradiance_sources(dialect, k, &p);
+    out.push(("uv-irradiance".to_string(), vs, fs));
+    let (vs, fs) = uv_geometry_sources(dialect, k);
+    out.push(("uv-geometry".to_string(), vs, fs));
     let (vs, fs) = probe_physical_sources(dialect, k, &p);
     out.push(("probe-physical".to_string(), vs, fs));
     let most = crate::shading::profile::KERNEL_SAMPLE_COUNTS[2];
@@ -588,16 +629,11 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         let (vs, fs) = tonemap_sources(dialect, aces, k);
         out.push((format!("tonemap-aces{aces}"), vs, fs));
     }
-    for (name, pass) in [
-        ("uv-blur-1".to_string(), UvPass::Blur { taps: 1 }),
-        (
-            format!("uv-blur-{UV_MAX_TAPS}"),
-            UvPass::Blur { taps: UV_MAX_TAPS },
-        ),
-        ("uv-combine".to_string(), UvPass::Combine),
-    ] {
-        let (vs, fs) = uv_blur_sources(dialect, pass);
-        out.push((name, vs, fs));
+    for taps in [1, UV_MAX_TAPS] {
+        for combine in [false, true] {
+            let (vs, fs) = uv_blur_sources(dialect, UvPass { taps, combine });
+            out.push((format!("uv-blur-{taps}-combine{combine}"), vs, fs));
+        }
     }
     let (vs, fs) = shadow_sources(dialect, k);
     out.push(("shadow".to_string(), vs, fs));

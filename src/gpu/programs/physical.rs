@@ -29,9 +29,6 @@ pub enum Pass {
     /// The head shaded with a UV-space irradiance map (texture-space
     /// diffusion's, or the CPU reference's).
     Texture,
-    /// Texture-space diffusion's first pass: the irradiance, drawn in UV
-    /// space.
-    UvIrradiance,
 }
 
 impl Pass {
@@ -51,10 +48,12 @@ const fn key(pass: Pass, output: Output) -> Key {
 }
 
 /// The pipelines the app draws with: each look's head pass for the
-/// display with and without ACES (HDR tone maps in the head pass), the
-/// first passes of the two diffusions, and the local pass (`corrected` with
-/// shadows, and the accuracy run's no-diffusion row).
-pub const APP_KEYS: [Key; 10] = [
+/// display with and without ACES (HDR tone maps in the head pass),
+/// screen-space scattering's first pass, and the local pass (`corrected`
+/// with shadows, and the accuracy run's no-diffusion row). Texture-space
+/// diffusion's first pass draws no mesh: src/gpu/programs/texture_space.rs
+/// builds it.
+pub const APP_KEYS: [Key; 9] = [
     key(Pass::PreIntegrated, Output::Display),
     key(Pass::PreIntegrated, Output::DisplayAces),
     key(Pass::Irradiance, Output::Linear),
@@ -62,7 +61,6 @@ pub const APP_KEYS: [Key; 10] = [
     key(Pass::Screen, Output::DisplayAces),
     key(Pass::Texture, Output::Display),
     key(Pass::Texture, Output::DisplayAces),
-    key(Pass::UvIrradiance, Output::Linear),
     key(Pass::Local, Output::Display),
     key(Pass::Local, Output::DisplayAces),
 ];
@@ -198,9 +196,7 @@ impl Physical {
                 key.output,
                 dialect.name()
             );
-            // In UV space the winding follows the layout, not the view.
-            let cull_back = key.pass != Pass::UvIrradiance;
-            let pipeline = skin::new_pipeline_with(ctx, &vs, &fs, cull_back, meta(), &label)?;
+            let pipeline = skin::new_pipeline_with(ctx, &vs, &fs, true, meta(), &label)?;
             pipelines.push((*key, pipeline));
         }
         let thickness = match &head.thickness {

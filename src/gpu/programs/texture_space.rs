@@ -1,16 +1,19 @@
-//! Texture-space diffusion (d'Eon and Luebke 2007, GPU Gems 3 ch. 14), the
-//! UV blur program (shaders/uv_blur.frag) and its targets: the irradiance
-//! drawn in UV space by the physical program's UvIrradiance pass, blurred
-//! by the profile's three widest Gaussians one after another, and summed
-//! with the profile's weights into one map, D[E], that the head pass reads
-//! at its texture coordinates. The narrow three (σ ≤ 0.43 mm, under a
-//! texel) are taken as the irradiance itself.
+//! Texture-space diffusion (d'Eon and Luebke 2007, GPU Gems 3 ch. 14), its
+//! programs and targets: the head's surface baked into UV maps once
+//! (shaders/uv_geometry.frag: position, normal-mapped normal, vertex
+//! normal), the irradiance lit from them in UV space
+//! (skin_physical.frag PASS_UV_IRRADIANCE, a full-screen quad: the mesh is
+//! not drawn again), blurred by the profile's two widest Gaussians one
+//! after the other (shaders/uv_blur.frag), and summed with the profile's
+//! weights into one map, D[E], that the head pass reads at its texture
+//! coordinates. The narrow four (σ ≤ 0.75 mm, under half a texel) are
+//! taken as the irradiance itself.
 //!
 //! The map depends on the light and the head only, not on the camera: it is
 //! redrawn when the light, its colour or the switches that change E change,
 //! and otherwise kept (docs/PERFORMANCE.md, "Texture-space diffusion").
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 use miniquad::{
     Bindings, FilterMode, MipmapFilterMode, PassAction, Pipeline, RenderPass, RenderingBackend,
     ShaderMeta, TextureFormat, TextureId, TextureParams, TextureWrap, UniformsSource,
@@ -20,20 +23,28 @@ use crate::assets::import::images::Image;
 use crate::assets::texels;
 use crate::assets::HeadAssets;
 use crate::gpu::gl::textures::{self, Sampling};
-use crate::gpu::programs::physical::{self, Pass, Physical};
+use crate::gpu::programs::physical;
 use crate::gpu::programs::quad::{self, QUAD_INDICES};
+use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::{post, uniform_block};
-use crate::shading::glsl::{self, Dialect, Output, UvPass, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
+use crate::shading::glsl::{self, Dialect, UvPass, STRETCH_LOG2_RANGE, UV_MAX_TAPS};
 use crate::shading::profile;
 
-/// The UV maps' edge, texels: at 256 a texel spans about 1 mm of a real
-/// head, under the widest Gaussians' σ of 1.4 and 2.7 mm
-/// (docs/PERFORMANCE.md weighs 256 against 512).
+/// The UV maps' edge, texels: at 256 the median texel spans 2.06 mm of the
+/// Lee Perry-Smith scan and 2.25 mm of the built-in head, about the
+/// widest Gaussians' σ of 1.4 and 2.7 mm (docs/PERFORMANCE.md weighs 256
+/// against 512 and 128).
 pub const TSD_SIZE: u32 = 256;
 
 /// The Gaussians (by index into the profile) that get a blurred level of
-/// their own; the ones before the first are taken as unblurred.
-pub const BLURRED_GAUSSIANS: [usize; 3] = [3, 4, 5];
+/// their own; the ones before the first are taken as unblurred. The next
+/// narrower one (σ 0.75 mm) is under half a texel at [`TSD_SIZE`]: blurred
+/// at that spacing it came out further from the reference (the accuracy
+/// run's share 34 % / 27 % with it blurred, 35 % / 28 % without), at the
+/// cost of two more passes.
+pub const BLURRED_GAUSSIANS: [usize; LEVELS] = [4, 5];
+/// Blurred levels.
+pub const LEVELS: usize = 2;
 
 /// Rings of texels around each island that the stretch map is extended
 /// into, so that a blur centred in a gap next to an island measures its
@@ -44,34 +55,59 @@ const STRETCH_DILATION_RINGS: u32 = 8;
 const REACH_SIGMAS: f64 = 3.0;
 
 uniform_block! {
-    /// One blur pass.
+    /// One blur pass; the last one also weighs the levels (the unblurred
+    /// level's share is the head pass's u_local).
     pub struct BlurUniforms {
         u_step: [f32; 4] = Float4,
         u_kernel: [[f32; 4]; UV_MAX_TAPS] = Float4[UV_MAX_TAPS],
+        u_weight1: [f32; 4] = Float4,
+        u_weight2: [f32; 4] = Float4,
     }
 }
 
 uniform_block! {
-    /// The combine pass: each blurred level's per-channel weight (the
-    /// unblurred level's share is the head pass's u_local).
-    pub struct CombineUniforms {
-        u_weight1: [f32; 4] = Float4,
-        u_weight2: [f32; 4] = Float4,
-        u_weight3: [f32; 4] = Float4,
+    /// One draw of the surface maps: u_select.x picks the map.
+    pub struct GeometryUniforms {
+        vertex: skin::VertexUniforms = block,
+        u_select: [f32; 4] = Float4,
     }
 }
 
-pub fn blur_meta() -> ShaderMeta {
+/// The surface maps, in the order uv_geometry.frag's u_select numbers them.
+const GEOMETRY_MAPS: [&str; 3] = [
+    "u_geometry_position",
+    "u_geometry_normal",
+    "u_geometry_face",
+];
+
+pub fn geometry_meta() -> ShaderMeta {
     ShaderMeta {
-        images: vec!["u_source".to_string(), "u_stretch".to_string()],
+        images: vec!["u_normal_map".to_string()],
+        uniforms: GeometryUniforms::layout(),
+    }
+}
+
+/// The irradiance pass: the physical program's uniforms, the light's depth
+/// map and the surface maps.
+pub fn irradiance_meta() -> ShaderMeta {
+    let mut images = vec!["u_depth_map".to_string()];
+    images.extend(GEOMETRY_MAPS.iter().map(|s| s.to_string()));
+    ShaderMeta {
+        images,
+        uniforms: physical::Uniforms::layout(),
+    }
+}
+
+/// A blur pass's images; with `combine` also the unblurred irradiance and
+/// the first level.
+pub fn blur_meta(combine: bool) -> ShaderMeta {
+    let mut images = vec!["u_source".to_string(), "u_stretch".to_string()];
+    if combine {
+        images.extend(["u_level0".to_string(), "u_level1".to_string()]);
+    }
+    ShaderMeta {
+        images,
         uniforms: BlurUniforms::layout(),
-    }
-}
-
-pub fn combine_meta() -> ShaderMeta {
-    ShaderMeta {
-        images: (0..4).map(|i| format!("u_level{i}")).collect(),
-        uniforms: CombineUniforms::layout(),
     }
 }
 
@@ -104,9 +140,9 @@ pub fn gaussian_kernel(variance_mm2: f64, spacing_mm: f64) -> Vec<[f32; 4]> {
 
 /// The levels' weights per channel: the unblurred level carries the
 /// Gaussians before the first blurred one; each blurred level its own.
-pub fn level_weights() -> [[f32; 3]; 4] {
+pub fn level_weights() -> [[f32; 3]; LEVELS + 1] {
     let first = BLURRED_GAUSSIANS[0];
-    let mut w = [[0.0f32; 3]; 4];
+    let mut w = [[0.0f32; 3]; LEVELS + 1];
     for (c, weights) in profile::WEIGHTS.iter().enumerate() {
         w[0][c] = weights[..first].iter().sum::<f64>() as f32;
         for (l, &g) in BLURRED_GAUSSIANS.iter().enumerate() {
@@ -117,7 +153,7 @@ pub fn level_weights() -> [[f32; 3]; 4] {
 }
 
 /// The variance each level's blur adds to the one before it, mm².
-pub fn level_variances() -> [f64; 3] {
+pub fn level_variances() -> [f64; LEVELS] {
     let v = profile::VARIANCES_MM2;
     let mut prev = 0.0;
     BLURRED_GAUSSIANS.map(|g| {
@@ -194,6 +230,14 @@ struct Target {
     pass: RenderPass,
 }
 
+/// One blur pass, prepared: what it reads, where it writes, its uniforms.
+struct BlurPass {
+    pipeline: Pipeline,
+    bindings: Bindings,
+    target: RenderPass,
+    uniforms: BlurUniforms,
+}
+
 fn new_target(ctx: &mut dyn RenderingBackend, size: u32, filter: FilterMode) -> Target {
     let texture = ctx.new_render_texture(TextureParams {
         format: TextureFormat::RGBA16F,
@@ -211,110 +255,187 @@ fn new_target(ctx: &mut dyn RenderingBackend, size: u32, filter: FilterMode) -> 
     }
 }
 
+/// The mesh's buffers with the normal map, for the surface maps' draws.
+struct Mesh {
+    bindings: Bindings,
+    index_count: i32,
+}
+
 pub struct TextureSpace {
-    /// Each level's blur, its tap count compiled in.
-    blurs: Vec<Pipeline>,
-    combine: Pipeline,
-    /// The irradiance in UV space, the pass's scratch, the three blurred
-    /// levels, and their sum.
+    geometry: Pipeline,
+    mesh: Mesh,
+    /// Position, normal-mapped normal, vertex normal; baked for
+    /// `geometry_for` (the head's model matrix), None before the first.
+    geometry_maps: [Target; 3],
+    geometry_for: Option<Mat4>,
+    /// The irradiance pass, reading the depth map and the surface maps.
+    irradiance_pipeline: Pipeline,
+    irradiance_bindings: Bindings,
+    /// The irradiance in UV space and D[E]'s wide part; the blurs' own
+    /// targets live on in `blurs`' passes.
     irradiance: Target,
-    scratch: Target,
-    levels: [Target; 3],
     diffused: Target,
-    /// Quads reading (source, stretch) for each blur pass, in order, and
-    /// the four levels for the combine.
-    blur_bindings: Vec<Bindings>,
-    combine_bindings: Bindings,
-    /// Each level's kernel, and the levels' weights.
-    kernels: Vec<Vec<[f32; 4]>>,
-    weights: [[f32; 3]; 4],
+    /// Per level, along u then along v; the last also sums the levels.
+    blurs: Vec<BlurPass>,
     drawn: Option<Drawn>,
 }
 
 impl TextureSpace {
-    /// The targets, programs and the head's stretch map. Needs float
-    /// targets (the caller checks).
+    /// The targets, programs and the head's stretch map, over the skin
+    /// program's buffers and normal map; the depth map slot starts at
+    /// `empty`. Needs float targets (the caller checks).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
+        skin: &Skin,
+        empty: TextureId,
     ) -> Result<TextureSpace, String> {
         let label = |what: &str| format!("texture-space {what} (GLSL {})", dialect.name());
-        let combine = post::fullscreen_pipeline(
+        let k = skin::constants();
+        let (vs, fs) = glsl::uv_geometry_sources(dialect, &k);
+        let geometry = skin::new_pipeline_with(
             ctx,
-            glsl::uv_blur_sources(dialect, UvPass::Combine),
-            combine_meta(),
-            &label("combine"),
+            &vs,
+            &fs,
+            // In UV space the winding follows the layout, not the view.
+            false,
+            geometry_meta(),
+            &label("surface maps"),
+        )?;
+        let (mesh_bindings, index_count) = skin
+            .geometry(false)
+            .ok_or("texture-space diffusion: the skin program has no mesh")?;
+        let normal_slot = skin::IMAGES
+            .iter()
+            .position(|n| *n == "u_normal_map")
+            .expect("the skin program binds a normal map");
+        let mut bindings = mesh_bindings.clone();
+        bindings.images = vec![mesh_bindings.images[normal_slot]];
+        let mesh = Mesh {
+            bindings,
+            index_count,
+        };
+        let geometry_maps = [(); 3].map(|_| new_target(ctx, TSD_SIZE, FilterMode::Nearest));
+        let irradiance_pipeline = post::fullscreen_pipeline(
+            ctx,
+            glsl::uv_irradiance_sources(dialect, &k, &physical::constants()),
+            irradiance_meta(),
+            &label("irradiance"),
         )?;
         let stretch_img = stretch_image(head, TSD_SIZE);
         let spacing_mm = median_texel_mm(&stretch_img);
-        let kernels: Vec<Vec<[f32; 4]>> = level_variances()
-            .iter()
-            .map(|&v| gaussian_kernel(v, spacing_mm))
-            .collect();
-        // A pipeline per tap count (levels of one count share it).
-        let mut pipelines: Vec<(usize, Pipeline)> = Vec::new();
-        let mut blurs = Vec::new();
-        for kernel in &kernels {
-            let taps = kernel.len();
-            let pipeline = match pipelines.iter().find(|(n, _)| *n == taps) {
-                Some(&(_, p)) => p,
-                None => {
-                    let p = post::fullscreen_pipeline(
-                        ctx,
-                        glsl::uv_blur_sources(dialect, UvPass::Blur { taps }),
-                        blur_meta(),
-                        &label(&format!("blur, {taps} taps")),
-                    )?;
-                    pipelines.push((taps, p));
-                    p
-                }
-            };
-            blurs.push(pipeline);
-        }
         let stretch = textures::upload(ctx, &stretch_img, Sampling::NearestClamp);
-        // The blurs and the combine read their sources nearest: their taps
-        // lie about a texel apart, and a bilinear fetch costs llvmpipe four
-        // (tsd 9.4 → 6.3 times the floor, the accuracy run's figures
-        // unchanged; docs/PERFORMANCE.md). The head pass reads the sum
-        // between texels: linear.
+        // The blurs read their sources nearest: their taps lie about a
+        // texel apart, and a bilinear fetch costs llvmpipe four (tsd 9.4 →
+        // 6.3 times the floor, the accuracy run's figures unchanged;
+        // docs/PERFORMANCE.md). The head pass reads the sum between
+        // texels: linear.
         let irradiance = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
         let scratch = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
-        let levels = [(); 3].map(|_| new_target(ctx, TSD_SIZE, FilterMode::Nearest));
+        let first = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
         let diffused = new_target(ctx, TSD_SIZE, FilterMode::Linear);
         let quad = quad::unit_quad(ctx);
-        let reading = |source: TextureId| {
+        let reading = |images: Vec<TextureId>| {
             let mut b = quad.clone();
-            b.images = vec![source, stretch];
+            b.images = images;
             b
         };
-        // Per level: its source into the scratch along u, the scratch into
-        // the level along v.
-        let mut blur_bindings = Vec::new();
-        let mut source = irradiance.texture;
-        for level in &levels {
-            blur_bindings.push(reading(source));
-            blur_bindings.push(reading(scratch.texture));
-            source = level.texture;
+        let weight = |i: usize| {
+            let [r, g, b] = level_weights()[i];
+            [r, g, b, 0.0]
+        };
+        // A pipeline per tap count and kind (levels of one count share it).
+        let mut pipelines: Vec<(UvPass, Pipeline)> = Vec::new();
+        let mut pipeline = |ctx: &mut dyn RenderingBackend, pass: UvPass| {
+            if let Some(&(_, p)) = pipelines.iter().find(|(k, _)| *k == pass) {
+                return Ok(p);
+            }
+            let what = format!("blur, {} taps, combine {}", pass.taps, pass.combine);
+            let p = post::fullscreen_pipeline(
+                ctx,
+                glsl::uv_blur_sources(dialect, pass),
+                blur_meta(pass.combine),
+                &label(&what),
+            )?;
+            pipelines.push((pass, p));
+            Ok::<Pipeline, String>(p)
+        };
+        // Level 1: the irradiance into the scratch along u, the scratch
+        // into `first` along v. Level 2: `first` into the scratch along u,
+        // the scratch along v summed with level 1 into `diffused`.
+        let [v1, v2] = level_variances();
+        let mut blurs = Vec::new();
+        for (level, v) in [(1, v1), (2, v2)] {
+            let kernel = gaussian_kernel(v, spacing_mm);
+            let taps = kernel.len();
+            let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
+            k[..taps].copy_from_slice(&kernel);
+            let uniforms = |axis: usize| {
+                let mut step = [0.0; 4];
+                step[axis] = 1.0;
+                BlurUniforms {
+                    u_step: step,
+                    u_kernel: k,
+                    u_weight1: weight(1),
+                    u_weight2: weight(2),
+                }
+            };
+            let source = if level == 1 {
+                irradiance.texture
+            } else {
+                first.texture
+            };
+            blurs.push(BlurPass {
+                pipeline: pipeline(
+                    ctx,
+                    UvPass {
+                        taps,
+                        combine: false,
+                    },
+                )?,
+                bindings: reading(vec![source, stretch]),
+                target: scratch.pass,
+                uniforms: uniforms(0),
+            });
+            let last = level == LEVELS;
+            blurs.push(BlurPass {
+                pipeline: pipeline(
+                    ctx,
+                    UvPass {
+                        taps,
+                        combine: last,
+                    },
+                )?,
+                bindings: if last {
+                    reading(vec![
+                        scratch.texture,
+                        stretch,
+                        irradiance.texture,
+                        first.texture,
+                    ])
+                } else {
+                    reading(vec![scratch.texture, stretch])
+                },
+                target: if last { diffused.pass } else { first.pass },
+                uniforms: uniforms(1),
+            });
         }
-        let mut combine_bindings = quad.clone();
-        combine_bindings.images = vec![
-            irradiance.texture,
-            levels[0].texture,
-            levels[1].texture,
-            levels[2].texture,
-        ];
+        let mut irradiance_bindings = quad.clone();
+        irradiance_bindings.images = vec![empty];
+        irradiance_bindings
+            .images
+            .extend(geometry_maps.iter().map(|t| t.texture));
         Ok(TextureSpace {
-            blurs,
-            combine,
+            geometry,
+            mesh,
+            geometry_maps,
+            geometry_for: None,
+            irradiance_pipeline,
+            irradiance_bindings,
             irradiance,
-            scratch,
-            levels,
             diffused,
-            blur_bindings,
-            combine_bindings,
-            kernels,
-            weights: level_weights(),
+            blurs,
             drawn: None,
         })
     }
@@ -324,78 +445,70 @@ impl TextureSpace {
         self.drawn = None;
     }
 
+    /// Points u_depth_map at the light's depth map.
+    pub fn set_depth_map(&mut self, texture: TextureId) {
+        self.irradiance_bindings.images[0] = texture;
+    }
+
     /// D[E] for `drawn`, redrawn only if it changed since the last call:
-    /// the irradiance pass in UV space (the physical program, `u`), the
-    /// three levels' blurs, their sum.
+    /// the irradiance pass in UV space (with the physical program's
+    /// uniforms `u`), the levels' blurs, their sum. The surface maps
+    /// are baked first where the head's model matrix is new.
     pub fn diffuse(
         &mut self,
         ctx: &mut dyn RenderingBackend,
-        physical: &Physical,
         u: &physical::Uniforms,
         drawn: Drawn,
     ) -> TextureId {
+        if self.geometry_for != Some(u.vertex.u_model) {
+            self.bake_geometry(ctx, &u.vertex);
+            self.drawn = None;
+        }
         if self.drawn == Some(drawn) {
             return self.diffused.texture;
         }
-        self.irradiance_pass(ctx, physical, u);
-        for (l, level) in self.levels.iter().enumerate() {
-            let kernel = &self.kernels[l];
-            let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
-            k[..kernel.len()].copy_from_slice(kernel);
-            for (axis, pass) in [(0, self.scratch.pass), (1, level.pass)] {
-                let mut step = [0.0; 4];
-                step[axis] = 1.0;
-                let u = BlurUniforms {
-                    u_step: step,
-                    u_kernel: k,
-                };
-                ctx.begin_pass(Some(pass), PassAction::Nothing);
-                ctx.apply_pipeline(&self.blurs[l]);
-                ctx.apply_bindings(&self.blur_bindings[2 * l + axis]);
-                ctx.apply_uniforms(UniformsSource::table(&u));
-                ctx.draw(0, QUAD_INDICES, 1);
-                ctx.end_render_pass();
-            }
-        }
-        let w = |i: usize| {
-            let [r, g, b] = self.weights[i];
-            [r, g, b, 0.0]
-        };
-        // The unblurred level's Gaussians are narrower than a texel here: the
+        self.irradiance_pass(ctx, u);
+        // The unblurred level's Gaussians are under half a texel here: the
         // head pass adds them from its own pixel's E (u_local), at the
         // normal map's resolution, so the map carries only the wide ones.
-        let cu = CombineUniforms {
-            u_weight1: w(1),
-            u_weight2: w(2),
-            u_weight3: w(3),
-        };
-        ctx.begin_pass(Some(self.diffused.pass), PassAction::Nothing);
-        ctx.apply_pipeline(&self.combine);
-        ctx.apply_bindings(&self.combine_bindings);
-        ctx.apply_uniforms(UniformsSource::table(&cu));
-        ctx.draw(0, QUAD_INDICES, 1);
-        ctx.end_render_pass();
+        for b in &self.blurs {
+            ctx.begin_pass(Some(b.target), PassAction::Nothing);
+            ctx.apply_pipeline(&b.pipeline);
+            ctx.apply_bindings(&b.bindings);
+            ctx.apply_uniforms(UniformsSource::table(&b.uniforms));
+            ctx.draw(0, QUAD_INDICES, 1);
+            ctx.end_render_pass();
+        }
         self.drawn = Some(drawn);
         self.diffused.texture
     }
 
+    /// The surface maps: the mesh drawn in UV space once per map, the
+    /// gaps cleared to 0.
+    fn bake_geometry(&mut self, ctx: &mut dyn RenderingBackend, vertex: &skin::VertexUniforms) {
+        for (i, map) in self.geometry_maps.iter().enumerate() {
+            let u = GeometryUniforms {
+                vertex: *vertex,
+                u_select: [i as f32, 0.0, 0.0, 0.0],
+            };
+            ctx.begin_pass(Some(map.pass), PassAction::clear_color(0.0, 0.0, 0.0, 0.0));
+            ctx.apply_pipeline(&self.geometry);
+            ctx.apply_bindings(&self.mesh.bindings);
+            ctx.apply_uniforms(UniformsSource::table(&u));
+            ctx.draw(0, self.mesh.index_count, 1);
+            ctx.end_render_pass();
+        }
+        self.geometry_for = Some(vertex.u_model);
+    }
+
     /// The irradiance entering the skin at each texel, with coverage in
-    /// alpha; the gaps cleared to 0.
-    fn irradiance_pass(
-        &self,
-        ctx: &mut dyn RenderingBackend,
-        physical: &Physical,
-        u: &physical::Uniforms,
-    ) {
-        ctx.begin_pass(
-            Some(self.irradiance.pass),
-            PassAction::clear_color(0.0, 0.0, 0.0, 0.0),
-        );
-        let key = physical::Key {
-            pass: Pass::UvIrradiance,
-            output: Output::Linear,
-        };
-        physical.draw(ctx, key, false, u);
+    /// alpha, 0 in the gaps: one full-screen pass over the surface maps.
+    fn irradiance_pass(&self, ctx: &mut dyn RenderingBackend, u: &physical::Uniforms) {
+        ctx.begin_pass(Some(self.irradiance.pass), PassAction::Nothing);
+        ctx.apply_pipeline(&self.irradiance_pipeline);
+        ctx.apply_bindings(&self.irradiance_bindings);
+        ctx.apply_uniforms(UniformsSource::table(u));
+        ctx.draw(0, QUAD_INDICES, 1);
         ctx.end_render_pass();
     }
 }
@@ -407,12 +520,12 @@ mod tests {
     #[test]
     fn uniforms_are_tightly_packed() {
         assert_eq!(
-            std::mem::size_of::<BlurUniforms>(),
-            BlurUniforms::declared_size()
+            std::mem::size_of::<GeometryUniforms>(),
+            GeometryUniforms::declared_size()
         );
         assert_eq!(
-            std::mem::size_of::<CombineUniforms>(),
-            CombineUniforms::declared_size()
+            std::mem::size_of::<BlurUniforms>(),
+            BlurUniforms::declared_size()
         );
     }
 
