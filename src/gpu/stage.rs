@@ -355,6 +355,18 @@ impl Stage {
         }
     }
 
+    /// A hook for the soak run: the light back where it starts (its orbit
+    /// left on or off), so that every cycle of the script sees it on the
+    /// same arc: the light turns on the clock, and the looks' costs depend
+    /// on where it stands.
+    pub fn restart_light(&mut self) {
+        let orbiting = self.scene.light.orbiting;
+        self.scene.light = crate::scene::light::Light {
+            orbiting,
+            ..Default::default()
+        };
+    }
+
     /// Renders the current pose offscreen at `(w, h)` and writes it.
     fn write_screenshot(&mut self, path: &Path, (w, h): (u32, u32)) -> Result<(), String> {
         let capture = self.new_capture(w, h);

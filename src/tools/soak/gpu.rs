@@ -13,6 +13,7 @@ use crate::app::controls::SceneState;
 use crate::assets::HeadAssets;
 use crate::gpu::gl::context;
 use crate::gpu::stage::Stage;
+use crate::shading::technique::Look;
 use crate::tools::soak::plan::{self, Button, Check, Inject, Key, Measured, Plan, Report};
 use crate::util::clock::Clock;
 
@@ -73,6 +74,7 @@ impl SoakRun {
                 // Written now, so its pages are resident before warm-up ends
                 // and filling it in does not count as growth.
                 frame_ms: vec![f64::NAN; plan.frames as usize],
+                frame_look: vec![0; plan.frames as usize],
                 ..Default::default()
             },
             started: Instant::now(),
@@ -102,6 +104,7 @@ impl SoakRun {
             Inject::FocusLost => s.window_minimized_event(),
             Inject::FocusGained => s.window_restored_event(),
             Inject::Suspend(seconds) => s.simulate_suspend(seconds),
+            Inject::RestartLight => s.restart_light(),
             Inject::Check(c) => self.checks.push(c),
         }
     }
@@ -168,6 +171,9 @@ impl EventHandler for SoakRun {
             }
         }
         self.checks.clear();
+        if let Some(slot) = self.m.frame_look.get_mut(self.frame as usize) {
+            *slot = Look::of(after.model, after.diffusion) as u8;
+        }
         if after.model != self.last_model {
             self.m.model_switches += 1;
             self.last_model = after.model;

@@ -24,8 +24,17 @@ pub const DEFAULT_SIZE: (u32, u32) = (128, 72);
 /// Resident memory may grow at most this much from the end of the warm-up
 /// to the end of the run (docs/ROBUSTNESS.md: under 1 MB after warm-up).
 pub const MAX_RSS_GROWTH_KIB: i64 = 1024;
-/// The last tenth's median frame time may exceed the first's by at most
-/// this fraction. Measured on llvmpipe on the 2-core dev machine while other
+/// The last tenth's median frame time over the first's, taken look by look,
+/// may exceed 1 by at most this fraction in the median look. Each look is
+/// timed on its own because the looks cost very different times per frame
+/// (at 64x48, tsd's 256² UV passes and the depth map against a few thousand
+/// pixels of paper): a median over all of them sits on the step between
+/// two looks' costs and jumps across it with a little noise (1.31, 1.63 and
+/// 1.83 in quick runs with flat memory). Of the looks' ratios the median is
+/// judged: a cost that grows every frame grows in every look, while one
+/// look's ratio alone reached 1.36 in a run where the light stood elsewhere
+/// in the two tenths (the script restarts it each cycle so that it does
+/// not). Measured on llvmpipe on the 2-core dev machine while other
 /// builds ran (load average 3.5 to 9): 0.81 for a quick run at 256x144, 1.42
 /// for the 100,000-frame run at 128x72, the latter with no growth in memory
 /// and so read as load noise plus the light's own orbit (time-based, so the
@@ -140,6 +149,8 @@ pub enum Inject {
     FocusGained,
     /// The next update sees `dt` grown by this many seconds.
     Suspend(f64),
+    /// The light back at its start (Stage::restart_light).
+    RestartLight,
     /// Judge the frame after its update (see [`Check`]).
     Check(Check),
 }
@@ -229,6 +240,11 @@ pub fn script(plan: &Plan, i: u64, out: &mut Vec<Inject>) {
     }
     let (cx, cy) = (plan.width as f32 * 0.5, plan.height as f32 * 0.5);
     let c = i % CYCLE_FRAMES;
+    // The light turns on the clock; from the same start each cycle it
+    // covers the same arc, so the tenths see it alike.
+    if c == 0 {
+        out.push(Inject::RestartLight);
+    }
     // The look switches once a period, so each cycle shows every look once.
     if i.is_multiple_of(MODEL_PERIOD_FRAMES) && i > 0 {
         out.push(Inject::KeyDown(Key::NextModel, false));
@@ -398,6 +414,8 @@ pub struct Measured {
     pub gl_error_passes: Vec<String>,
     /// Wall time between frame starts, ms, one per frame.
     pub frame_ms: Vec<f64>,
+    /// The look each frame drew (its index in `Look::ALL`).
+    pub frame_look: Vec<u8>,
     pub model_switches: u64,
     pub faults: FaultCounts,
     /// One line per failed fault check.
@@ -408,8 +426,15 @@ pub struct Measured {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Report {
     pub m: Measured,
+    /// Over every look, for the record (not judged).
     pub first_median_ms: f64,
     pub last_median_ms: f64,
+    /// Per look (Look::ALL's order), the last tenth's median over the
+    /// first's: None where neither tenth drew the look, NaN where only one
+    /// did.
+    pub drift_by_look: [Option<f64>; Look::ALL.len()],
+    /// Their median (NaN where one is NaN or none was measured): what is
+    /// judged.
     pub drift_ratio: f64,
     pub rss_growth_kib: Option<i64>,
     /// Empty when the run passed.
@@ -421,13 +446,38 @@ fn median(v: &[f64]) -> f64 {
 }
 
 pub fn judge(plan: &Plan, m: Measured) -> Report {
-    let slice = |r: std::ops::Range<u64>| {
+    // Frame times in `r`, of `look` only where given.
+    let slice = |r: std::ops::Range<u64>, look: Option<u8>| -> Vec<f64> {
         let (a, b) = (r.start as usize, (r.end as usize).min(m.frame_ms.len()));
-        m.frame_ms.get(a..b).unwrap_or(&[]).to_vec()
+        (a..b)
+            .filter(|&i| look.is_none() || m.frame_look.get(i).copied() == look)
+            .map(|i| m.frame_ms[i])
+            .collect()
     };
-    let first_median_ms = median(&slice(plan.first_tenth()));
-    let last_median_ms = median(&slice(plan.last_tenth()));
-    let drift_ratio = last_median_ms / first_median_ms;
+    let first_median_ms = median(&slice(plan.first_tenth(), None));
+    let last_median_ms = median(&slice(plan.last_tenth(), None));
+    let drift_by_look: [Option<f64>; Look::ALL.len()] = std::array::from_fn(|l| {
+        let look = Some(l as u8);
+        let (first, last) = (
+            slice(plan.first_tenth(), look),
+            slice(plan.last_tenth(), look),
+        );
+        (!first.is_empty() || !last.is_empty()).then(|| median(&last) / median(&first))
+    });
+    let judged: Vec<(usize, f64)> = (0..Look::ALL.len())
+        .filter_map(|l| drift_by_look[l].map(|r| (l, r)))
+        .collect();
+    // NaN (a look in only one tenth, or no frames measured) fails too.
+    let ratios: Vec<f64> = judged.iter().map(|&(_, r)| r).collect();
+    let drift_ratio = if ratios.iter().any(|r| r.is_nan()) {
+        f64::NAN
+    } else {
+        median(&ratios)
+    };
+    let per_look: Vec<String> = judged
+        .iter()
+        .map(|&(l, r)| format!("{} {r:.3}", Look::ALL[l].name()))
+        .collect();
     let rss_growth_kib = m.rss_end_kib.zip(m.rss_warmup_kib).map(|(e, w)| e - w);
     let mut failures = Vec::new();
     if m.frames < plan.frames {
@@ -447,11 +497,11 @@ pub fn judge(plan: &Plan, m: Measured) -> Report {
             m.gl_error_passes.join(", ")
         ));
     }
-    // NaN (no frames measured) fails too.
     if drift_ratio.is_nan() || drift_ratio > MAX_DRIFT_RATIO {
         failures.push(format!(
-            "frame time drifted up: median {last_median_ms:.3} ms in the last tenth against \
-             {first_median_ms:.3} ms in the first (ratio {drift_ratio:.3}, limit {MAX_DRIFT_RATIO})"
+            "frame time drifted up: the last tenth's median over the first's, per look: {} \
+             (their median {drift_ratio:.3}, limit {MAX_DRIFT_RATIO})",
+            per_look.join(", ")
         ));
     }
     failures.extend(m.fault_failures.iter().cloned());
@@ -462,6 +512,7 @@ pub fn judge(plan: &Plan, m: Measured) -> Report {
         m,
         first_median_ms,
         last_median_ms,
+        drift_by_look,
         drift_ratio,
         rss_growth_kib,
         failures,
@@ -487,6 +538,10 @@ impl Report {
             .raw("extreme_inputs", f.extreme_inputs)
             .raw("checks", f.checks);
         let failures = self.failures.iter().map(|s| json::string(s));
+        let mut by_look = Object::new();
+        for (look, r) in Look::ALL.iter().zip(self.drift_by_look) {
+            by_look.raw(look.name(), json::optional(r, |r| json::number(r, 4)));
+        }
         let mut soak = Object::new();
         soak.raw("frames", m.frames)
             .num("wall_s", m.wall_s, 4)
@@ -500,6 +555,7 @@ impl Report {
             .num("first_tenth_median_ms", self.first_median_ms, 4)
             .num("last_tenth_median_ms", self.last_median_ms, 4)
             .num("drift_ratio", self.drift_ratio, 4)
+            .raw("drift_by_look", by_look.finish())
             .raw("model_switches", m.model_switches)
             .raw("faults", faults.finish())
             .raw("passed", self.passed())
@@ -516,7 +572,8 @@ impl Report {
         let mut s = format!(
             "soak: {} frames in {:.1} s at {}x{} on {}\n\
              memory: {} after warm-up, {} at the end, peak {} (growth {}, limit {MAX_RSS_GROWTH_KIB} KiB)\n\
-             frame time: median {:.3} ms in the first tenth, {:.3} ms in the last (ratio {:.3}, limit {MAX_DRIFT_RATIO})\n\
+             frame time: median {:.3} ms in the first tenth, {:.3} ms in the last; per look, \
+             last over first: {} (median {:.3}, limit {MAX_DRIFT_RATIO})\n\
              GL errors: {}; model switches: {}; faults: {} resizes, {} frames at 0x0, {} suspends, \
              {} focus losses, {} extreme inputs, {} checks\n",
             m.frames,
@@ -530,6 +587,12 @@ impl Report {
             kib(self.rss_growth_kib),
             self.first_median_ms,
             self.last_median_ms,
+            Look::ALL
+                .iter()
+                .zip(self.drift_by_look)
+                .filter_map(|(l, r)| Some(format!("{} {:.2}", l.name(), r?)))
+                .collect::<Vec<_>>()
+                .join(", "),
             self.drift_ratio,
             m.gl_errors,
             m.model_switches,
@@ -626,6 +689,18 @@ mod tests {
     }
 
     #[test]
+    fn every_cycle_outside_the_faults_restarts_the_light() {
+        let p = Plan::new(QUICK_FRAMES, 64, 48);
+        let mut buf = Vec::new();
+        for i in 0..p.frames {
+            script(&p, i, &mut buf);
+            let restarts = buf.iter().filter(|j| **j == Inject::RestartLight).count();
+            let at_cycle_start = i % CYCLE_FRAMES == 0 && !p.in_faults(i);
+            assert_eq!(restarts, usize::from(at_cycle_start), "frame {i}");
+        }
+    }
+
+    #[test]
     fn checks_catch_what_they_are_for() {
         let s = SceneState::new(Model::Paper, Terms::ALL_ON, true);
         assert_eq!(Check::NoOrbit.judge(&s, &s), None);
@@ -641,9 +716,17 @@ mod tests {
         assert!(Check::CameraInRange.judge(&s, &far).is_some());
     }
 
+    /// The looks as the script switches them (one period each, in turn).
+    fn script_looks(frames: usize) -> Vec<u8> {
+        (0..frames)
+            .map(|i| ((i as u64 / MODEL_PERIOD_FRAMES) % Look::ALL.len() as u64) as u8)
+            .collect()
+    }
+
     fn measured(frame_ms: Vec<f64>, growth: i64) -> Measured {
         Measured {
             frames: frame_ms.len() as u64,
+            frame_look: script_looks(frame_ms.len()),
             rss_warmup_kib: Some(50_000),
             rss_end_kib: Some(50_000 + growth),
             frame_ms,
@@ -669,6 +752,44 @@ mod tests {
         assert!(judge(&p, m).failures[0].contains("scene"));
         let short = judge(&p, measured(vec![2.0; 10], 0));
         assert!(!short.passed());
+    }
+
+    #[test]
+    fn drift_is_judged_look_by_look() {
+        let p = Plan::new(MIN_FRAMES, 64, 64);
+        let n = MIN_FRAMES as usize;
+        let looks = script_looks(n);
+        let last = |i: usize| i as u64 >= p.last_tenth().start;
+        // Looks of very different costs, none drifting, pass.
+        let steps: Vec<f64> = looks.iter().map(|&l| 1.0 + 5.0 * l as f64).collect();
+        let r = judge(&p, measured(steps, 0));
+        assert!(r.passed(), "{:?}", r.failures);
+        assert!(
+            r.json().contains("\"drift_by_look\":{\"paper\":1.0000"),
+            "{}",
+            r.json()
+        );
+        // Every look 60 % dearer at the end fails, named look by look.
+        let grown: Vec<f64> = (0..n)
+            .map(|i| (1.0 + 5.0 * looks[i] as f64) * if last(i) { 1.6 } else { 1.0 })
+            .collect();
+        let r = judge(&p, measured(grown, 0));
+        assert!((r.drift_ratio - 1.6).abs() < 1e-9, "{r:?}");
+        assert!(r.failures.iter().any(|f| f.contains("tsd 1.600")), "{r:?}");
+        // One look alone twice as dear is reported, and is not a drift.
+        let tsd = Look::TextureSpace as usize;
+        let one: Vec<f64> = (0..n)
+            .map(|i| {
+                if looks[i] as usize == tsd && last(i) {
+                    20.0
+                } else {
+                    10.0
+                }
+            })
+            .collect();
+        let r = judge(&p, measured(one, 0));
+        assert_eq!(r.drift_by_look[tsd], Some(2.0));
+        assert!(r.passed(), "{:?}", r.failures);
     }
 
     #[test]
