@@ -56,7 +56,10 @@ vec3 linear_to_srgb(vec3 c) {
 // the paper (skin_physical.glsl).
 const float F0_SKIN = 0.028;
 float F_Schlick(float VoH) {
-    float f = pow_safe(1.0 - clamp(VoH, 0.0, 1.0), 5.0);
+    // (1 - VoH)^5 by multiplication: pow is an exp2 of a log2 here.
+    float m = 1.0 - clamp(VoH, 0.0, 1.0);
+    float m2 = m * m;
+    float f = m2 * m2 * m;
     return F0_SKIN + (1.0 - F0_SKIN) * f;
 }
 // Schlick's F averaged over the hemisphere, cosine-weighted:
