@@ -74,6 +74,8 @@ pub struct Frame {
 struct DepthMap {
     pipeline: Pipeline,
     pass: RenderPass,
+    /// The colour target the shaders read (u_depth_map).
+    texture: TextureId,
     /// The light position and view it was last drawn from: the head does
     /// not move, so while the light holds still the map is kept.
     drawn: Option<(Vec3, Mat4)>,
@@ -128,7 +130,6 @@ impl HeadRenderer {
             Sampling::BilinearClamp,
         );
         let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &physical::APP_KEYS, black)?;
-        let mut depth_map_texture = None;
         let depth_map = if caps.float_targets {
             let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
             let label = format!("light depth map (GLSL {})", gl.dialect.name());
@@ -148,23 +149,18 @@ impl HeadRenderer {
             let color = ctx.new_render_texture(params(TextureFormat::RGBA16F, FilterMode::Nearest));
             let depth = ctx.new_render_texture(params(TextureFormat::Depth, FilterMode::Nearest));
             physical.set_depth_map(color);
-            depth_map_texture = Some(color);
             Some(DepthMap {
                 pipeline,
                 pass: ctx.new_render_pass(color, Some(depth)),
+                texture: color,
                 drawn: None,
             })
         } else {
             None
         };
-        let texture_space = if caps.float_targets {
-            let mut ts = TextureSpace::new(ctx, gl.dialect, head, &skin, black)?;
-            if let Some(t) = depth_map_texture {
-                ts.set_depth_map(t);
-            }
-            Some(ts)
-        } else {
-            None
+        let texture_space = match &depth_map {
+            Some(dm) => Some(TextureSpace::new(ctx, gl.dialect, head, &skin, dm.texture)?),
+            None => None,
         };
         Ok(HeadRenderer {
             skin,

@@ -402,6 +402,20 @@ pub fn physical_sources(
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
+    let defines = physical_pass_defines(pass_switch, output, k, p);
+    (
+        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
+        physical_fragment(dialect, &defines),
+    )
+}
+
+/// The #defines of one pass of skin_physical.frag writing `output`.
+fn physical_pass_defines<'a>(
+    pass_switch: &'a str,
+    output: Output,
+    k: &SkinConstants,
+    p: &PhysicalConstants,
+) -> Vec<(&'a str, String)> {
     let mut defines = vec![(pass_switch, "1".to_string())];
     match output {
         Output::Linear => defines.push(("OUTPUT_LINEAR", "1".to_string())),
@@ -410,14 +424,15 @@ pub fn physical_sources(
     }
     defines.push(("ACES_SATURATES", float_literal(ACES_SATURATES)));
     defines.extend(physical_defines(k, p));
-    (
-        assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
-        assemble(
-            dialect,
-            Stage::Fragment,
-            &defines,
-            &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
-        ),
+    defines
+}
+
+fn physical_fragment(dialect: Dialect, defines: &[(&str, String)]) -> String {
+    assemble(
+        dialect,
+        Stage::Fragment,
+        defines,
+        &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
     )
 }
 
@@ -428,20 +443,10 @@ pub fn uv_irradiance_sources(
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
-    let mut defines = vec![
-        ("PASS_UV_IRRADIANCE", "1".to_string()),
-        ("OUTPUT_LINEAR", "1".to_string()),
-        ("ACES_SATURATES", float_literal(ACES_SATURATES)),
-    ];
-    defines.extend(physical_defines(k, p));
+    let defines = physical_pass_defines("PASS_UV_IRRADIANCE", Output::Linear, k, p);
     (
         assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
-        assemble(
-            dialect,
-            Stage::Fragment,
-            &defines,
-            &[SKIN_COMMON, SKIN_PHYSICAL, TONEMAP_GLSL, SKIN_PHYSICAL_FRAG],
-        ),
+        physical_fragment(dialect, &defines),
     )
 }
 

@@ -40,7 +40,7 @@ pub const TSD_SIZE: u32 = 256;
 /// their own; the ones before the first are taken as unblurred. The next
 /// narrower one (σ 0.75 mm) is under half a texel at [`TSD_SIZE`]: blurred
 /// at that spacing it came out further from the reference (the accuracy
-/// run's share 34 % / 27 % with it blurred, 35 % / 28 % without), at the
+/// run's share 34 % / 27 % with it blurred, 35 % / 27 % without), at the
 /// cost of two more passes.
 pub const BLURRED_GAUSSIANS: [usize; LEVELS] = [4, 5];
 /// Blurred levels.
@@ -282,14 +282,14 @@ pub struct TextureSpace {
 
 impl TextureSpace {
     /// The targets, programs and the head's stretch map, over the skin
-    /// program's buffers and normal map; the depth map slot starts at
-    /// `empty`. Needs float targets (the caller checks).
+    /// program's buffers and normal map, with the light's `depth_map`.
+    /// Needs float targets (the caller checks).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
         skin: &Skin,
-        empty: TextureId,
+        depth_map: TextureId,
     ) -> Result<TextureSpace, String> {
         let label = |what: &str| format!("texture-space {what} (GLSL {})", dialect.name());
         let k = skin::constants();
@@ -364,9 +364,8 @@ impl TextureSpace {
         // Level 1: the irradiance into the scratch along u, the scratch
         // into `first` along v. Level 2: `first` into the scratch along u,
         // the scratch along v summed with level 1 into `diffused`.
-        let [v1, v2] = level_variances();
         let mut blurs = Vec::new();
-        for (level, v) in [(1, v1), (2, v2)] {
+        for (l, v) in level_variances().into_iter().enumerate() {
             let kernel = gaussian_kernel(v, spacing_mm);
             let taps = kernel.len();
             let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
@@ -381,7 +380,7 @@ impl TextureSpace {
                     u_weight2: weight(2),
                 }
             };
-            let source = if level == 1 {
+            let source = if l == 0 {
                 irradiance.texture
             } else {
                 first.texture
@@ -398,7 +397,7 @@ impl TextureSpace {
                 target: scratch.pass,
                 uniforms: uniforms(0),
             });
-            let last = level == LEVELS;
+            let last = l + 1 == LEVELS;
             blurs.push(BlurPass {
                 pipeline: pipeline(
                     ctx,
@@ -422,7 +421,7 @@ impl TextureSpace {
             });
         }
         let mut irradiance_bindings = quad.clone();
-        irradiance_bindings.images = vec![empty];
+        irradiance_bindings.images = vec![depth_map];
         irradiance_bindings
             .images
             .extend(geometry_maps.iter().map(|t| t.texture));
@@ -443,11 +442,6 @@ impl TextureSpace {
     /// The next [`TextureSpace::diffuse`] redraws whatever it is asked for.
     pub fn forget(&mut self) {
         self.drawn = None;
-    }
-
-    /// Points u_depth_map at the light's depth map.
-    pub fn set_depth_map(&mut self, texture: TextureId) {
-        self.irradiance_bindings.images[0] = texture;
     }
 
     /// D[E] for `drawn`, redrawn only if it changed since the last call:
