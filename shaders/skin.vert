@@ -4,6 +4,10 @@
 // normal map's normals directly. The vectors stay unnormalised: a point
 // light's vector is linear across a triangle, and the fragment normalises.
 //
+// LIGHT_SPACE also hands on the point in the light's depth map's clip space
+// and its distance to the light (the physical program's shadows and
+// thickness, skin_physical.frag).
+//
 // UV_SPACE places each vertex at its texture coordinates instead of
 // projecting it; with UV_GEOMETRY it also hands on the world-space tangent
 // frame (texture-space diffusion's surface maps, uv_geometry.frag).
@@ -28,6 +32,11 @@ OUT vec3 v_light_ts; // surface-to-light, tangent space, unnormalised
 OUT vec3 v_view_ts;  // surface-to-eye, tangent space, unnormalised
 OUT float v_curvature;
 OUT vec3 v_world;    // world position, mm: the light's depth map (shadow.frag)
+#ifdef LIGHT_SPACE
+uniform mat4 u_light_view_proj;
+OUT vec4 v_light_clip;
+OUT float v_light_mm;
+#endif
 #ifdef UV_GEOMETRY
 OUT vec3 v_frame_t;  // world-space tangent, bitangent and normal
 OUT vec3 v_frame_b;
@@ -48,6 +57,10 @@ void main() {
     v_uv = in_uv;
     v_curvature = in_curvature;
     v_world = world.xyz;
+#ifdef LIGHT_SPACE
+    v_light_clip = u_light_view_proj * world;
+    v_light_mm = length(to_light);
+#endif
 #ifdef UV_GEOMETRY
     v_frame_t = t;
     v_frame_b = b;

@@ -34,7 +34,13 @@ vec3 half_vector(vec3 L, vec3 V) {
     return len2 > HALF_VECTOR_MIN_LENGTH_SQUARED ? s * inversesqrt(len2) : vec3(0.0);
 }
 
-// IEC 61966-2-1 (sRGB) transfer functions, exact.
+// IEC 61966-2-1 (sRGB) transfer functions. The decode is exact. The encode
+// is exact below the knee (12.92 c) and above it a fit of
+// 1.055 c^(1/2.4) - 0.055 in c's square, fourth and eighth roots and c
+// itself, exact at 1 and within 0.012 of an 8-bit step on (0.0031308, 1]
+// (for c in [0, 1]: callers clamp first)
+// (src/util/colour.rs linear_to_srgb_fit, tested there): three square roots
+// instead of a pow (an exp2 of a log2 on llvmpipe) per channel.
 vec3 srgb_to_linear(vec3 c) {
     vec3 lo = c / 12.92;
     vec3 hi = pow_safe((c + 0.055) / 1.055, 2.4);
@@ -42,9 +48,17 @@ vec3 srgb_to_linear(vec3 c) {
                 c.g <= 0.04045 ? lo.g : hi.g,
                 c.b <= 0.04045 ? lo.b : hi.b);
 }
+const vec4 SRGB_ENCODE_FIT = vec4(0.6426715, 0.71184194, -0.33677137, -0.017742071);
 vec3 linear_to_srgb(vec3 c) {
+    c = max(c, 0.0);
+    vec3 r2 = sqrt(c);
+    vec3 r4 = sqrt(r2);
+    vec3 r8 = sqrt(r4);
+    // The weights sum to 1 (the fit is exact at 1); min keeps the rounding
+    // from passing it.
+    vec3 hi = min(SRGB_ENCODE_FIT.x * r2 + SRGB_ENCODE_FIT.y * r4 + SRGB_ENCODE_FIT.z * r8
+                  + SRGB_ENCODE_FIT.w * c, 1.0);
     vec3 lo = c * 12.92;
-    vec3 hi = 1.055 * pow_safe(c, 1.0 / 2.4) - 0.055;
     return vec3(c.r <= 0.0031308 ? lo.r : hi.r,
                 c.g <= 0.0031308 ? lo.g : hi.g,
                 c.b <= 0.0031308 ? lo.b : hi.b);

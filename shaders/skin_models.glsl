@@ -9,7 +9,7 @@
 //                    purpose, quirks included (docs/MODEL.md lists them).
 //   MODEL_CORRECTED  the same layers and textures made physically sane: N.L
 //                    in the diffuse, Schlick Fresnel with F0 = 0.028,
-//                    a normalised Blinn-Phong lobe, exact sRGB.
+//                    a normalised Blinn-Phong lobe, sRGB (skin_common.glsl).
 //
 // shade(N, L, V, Cd, Cs1, Cs2, Cnoise): unit vectors in one space (tangent
 // space in skin.frag), the three layers already decoded to linear, and the

@@ -28,8 +28,10 @@
 //                     image between the head and the display)
 //
 // Inputs from skin.vert, tangent space: v_light_ts, v_view_ts (unnormalised);
-// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm. From
-// post.vert (PASS_UV_IRRADIANCE): v_uv alone.
+// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm;
+// v_light_clip and v_light_mm, the point in the depth map's clip space and
+// its distance to the light (skin.vert LIGHT_SPACE). From post.vert
+// (PASS_UV_IRRADIANCE): v_uv alone.
 
 uniform sampler2D u_albedo;     // the three layers' blend, linear, stored as
                                 // sqrt (src/shading/bake.rs albedo())
@@ -61,6 +63,8 @@ IN vec3 v_light_ts;
 IN vec3 v_view_ts;
 IN float v_curvature;
 IN vec3 v_world;
+IN vec4 v_light_clip;
+IN float v_light_mm;
 #endif
 
 #ifdef DIFFUSE_PREINTEGRATED
@@ -79,22 +83,20 @@ vec3 preintegrated(float NoL, float curvature) {
 }
 #endif
 
-// Where the point `world` (mm) falls in the light's depth map (uv) and how
-// far it is from the light (z, mm).
-vec3 in_depth_map(vec3 world) {
-    vec4 p = u_light_view_proj * vec4(world, 1.0);
-    return vec3(p.xy / p.w * 0.5 + 0.5, distance(u_light_pos, world));
+// Where a point falls in the light's depth map (uv) and how far it is from
+// the light (z, mm), from its clip position there and that distance.
+vec3 in_depth_map(vec4 clip, float light_mm) {
+    return vec3(clip.xy / clip.w * 0.5 + 0.5, light_mm);
 }
 
-// The tissue the light crossed to reach this point, mm: from the head's
-// thickness map, or (depth_map_on(), a head without one) from the light's
-// depth map: this point's distance to the light less the distance to the
-// first surface the light meets on its way (Jimenez et al. 2010, sec. 3;
-// skin_physical.glsl thickness_through, which says what a texel without a
-// surface gives).
-float thickness_mm(vec3 world) {
+// The tissue the light crossed to reach this point (p: in_depth_map), mm:
+// from the head's thickness map, or (depth_map_on(), a head without one)
+// from the light's depth map: this point's distance to the light less the
+// distance to the first surface the light meets on its way (Jimenez et al.
+// 2010, sec. 3; skin_physical.glsl thickness_through, which says what a
+// texel without a surface gives).
+float thickness_mm(vec3 p) {
     if (depth_map_on()) {
-        vec3 p = in_depth_map(world);
         return thickness_through(texture2D(u_depth_map, p.xy).r, p.z);
     }
     return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
@@ -105,12 +107,11 @@ float thickness_mm(vec3 world) {
 // Maps") of the light's depth map over the 2 x 2 texels around it, each lit
 // where its first surface is not nearer the light than this point, less the
 // bias (skin_physical.glsl shadow_bias_mm), blended bilinearly.
-float light_visibility(float NgoL, vec3 world) {
+float light_visibility(float NgoL, vec3 p) {
     if (!shadows_on() || NgoL <= 0.0) {
         // Facing away the surface shades itself; the lobes are 0 there.
         return 1.0;
     }
-    vec3 p = in_depth_map(world);
     float z = p.z - shadow_bias_mm(NgoL);
     vec2 texel = p.xy * DEPTH_MAP_SIZE - 0.5;
     vec2 base = floor(texel);
@@ -136,7 +137,9 @@ void main() {
     vec3 N = texture2D(u_geometry_normal, v_uv).xyz;
     vec3 Ng = texture2D(u_geometry_face, v_uv).xyz;
     vec3 L = normalize_or(u_light_pos - P.xyz, N);
-    float visible = light_visibility(dot(Ng, L), P.xyz);
+    vec4 clip = u_light_view_proj * vec4(P.xyz, 1.0);
+    vec3 p = in_depth_map(clip, distance(u_light_pos, P.xyz));
+    float visible = light_visibility(dot(Ng, L), p);
     FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(dot(N, L)), 1.0);
 }
 #else
@@ -151,7 +154,13 @@ void main() {
     float NoL = dot(N, L);
     // The geometric normal is z in tangent space.
     float NgoL = normalize_or(v_light_ts, vec3(0.0, 0.0, 1.0)).z;
-    float visible = light_visibility(NgoL, v_world);
+    // Projected per vertex: the projection is linear in homogeneous
+    // coordinates, so the divide here makes the interpolated position
+    // exact; the interpolated distance is off by under 0.002 mm across a
+    // 2 mm triangle 400 mm from the light (h^2 / 8r), against a 1 mm bias.
+    // Per pixel the projection cost about 1.4 ms a frame on llvmpipe.
+    vec3 p = in_depth_map(v_light_clip, v_light_mm);
+    float visible = light_visibility(NgoL, p);
 
 #if defined(PASS_IRRADIANCE)
     // gl_FragCoord.w is 1 / clip w, and clip w is the view depth.
@@ -179,10 +188,10 @@ void main() {
         // where the wrap is 0 (the side facing the light) the thickness and
         // the transmittance's six exponentials are skipped.
         if (wrap > 0.0) {
-            through = skin_translucency(wrap, thickness_mm(v_world));
+            through = skin_translucency(wrap, thickness_mm(p));
         }
     } else if (translucency_on()) {
-        through = skin_translucency(wrap, thickness_mm(v_world));
+        through = skin_translucency(wrap, thickness_mm(p));
     }
 
     vec3 c = A * (1.0 - F_AVG) * (u_terms.x * u_ambient.rgb + DE + u_terms.y * through)

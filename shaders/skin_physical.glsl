@@ -22,23 +22,22 @@
 //   u_ambient       ambient light, linear, [0, 1]
 //   u_specular_power  the paper's Phong exponent; Blinn-Phong uses 4x it
 //   u_terms         1 keeps, 0 removes: (ambient, diffuse, specular, noise)
-//   u_options       read through translucency_on(), kelemen_on(),
-//                   depth_map_on() and shadows_on() below; each lane 1 or 0
+//
+// Parts compiled in or out (src/shading/glsl.rs Features), each #defined
+// true or false and read through the functions below, which the compiler
+// folds to constants: light through thin parts; Kelemen's lobe instead of
+// Blinn-Phong; the tissue's thickness from the light's depth map instead of
+// the head's thickness map; shadows from the light's depth map.
 
 uniform vec4 u_ambient;
 uniform vec4 u_light_color;
 uniform float u_specular_power;
 uniform vec4 u_terms;
-uniform vec4 u_options;
 
-// u_options' lanes (src/gpu/programs/physical.rs Options): light through thin
-// parts; Kelemen's lobe instead of Blinn-Phong; the tissue's thickness from
-// the light's depth map instead of the head's thickness map; shadows from the
-// light's depth map.
-bool translucency_on() { return u_options.x > 0.5; }
-bool kelemen_on() { return u_options.y > 0.5; }
-bool depth_map_on() { return u_options.z > 0.5; }
-bool shadows_on() { return u_options.w > 0.5; }
+bool translucency_on() { return FEATURE_TRANSLUCENCY; }
+bool kelemen_on() { return FEATURE_KELEMEN; }
+bool depth_map_on() { return FEATURE_DEPTH_MAP; }
+bool shadows_on() { return FEATURE_SHADOWS; }
 
 // d'Eon and Luebke's skin specular (GPU Gems 3, ch. 14, section 14.3):
 // roughness m = 0.3 and intensity rho_s = 0.18, their values for a whole

@@ -9,7 +9,7 @@
 //
 // Parameters: u_exposure.x, a factor on linear colour (2^EV), > 0;
 // u_exposure.y, the display encoding: pow(c, 1 / y) where y > 0 (the paper
-// model's own pow 1/2.2), exact sRGB where 0 (every other model).
+// model's own pow 1/2.2), sRGB where 0 (every other model).
 
 uniform sampler2D u_hdr;
 uniform vec4 u_exposure;

@@ -44,7 +44,7 @@ use crate::scene::shadow::{self, SHADOW_MAP_SIZE};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
 use crate::shading::bake::PAPER_GAMMA;
-use crate::shading::glsl::Output;
+use crate::shading::glsl::{Features, Output};
 use crate::shading::technique::{
     self, Capabilities, Diffusion, Look, PaperPath, Specular, Technique,
 };
@@ -129,7 +129,7 @@ impl HeadRenderer {
             &Image::filled(1, 1, [0, 0, 0, 255]),
             Sampling::BilinearClamp,
         );
-        let mut physical = Physical::new(ctx, gl.dialect, head, &skin, &physical::APP_KEYS, black)?;
+        let mut physical = Physical::new(ctx, gl.dialect, head, &skin, black);
         let depth_map = if caps.float_targets {
             let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
             let label = format!("light depth map (GLSL {})", gl.dialect.name());
@@ -202,6 +202,9 @@ impl HeadRenderer {
         marker: Option<&Marker>,
     ) {
         let plan = self.plan(f, width, height);
+        for key in plan.physical_keys() {
+            self.physical.prepare(ctx, key);
+        }
         if let Some(light_view_proj) = plan.light_view_proj {
             self.depth_map_pass(ctx, &plan, f.light, light_view_proj);
         }
@@ -263,7 +266,7 @@ impl HeadRenderer {
             .then(|| shadow::light_view_proj(f.light, self.sphere))
             .flatten();
         let size = (width.max(1.0) as u32, height.max(1.0) as u32);
-        let options = physical::Options {
+        let features = Features {
             translucency: t.translucency
                 && (self.physical.has_thickness || (through_depth && light_view_proj.is_some())),
             kelemen: t.specular == Specular::Kelemen,
@@ -278,7 +281,6 @@ impl HeadRenderer {
             u_light_color: light_color,
             u_specular_power: m.specular_power,
             u_terms: skin.material.u_terms,
-            u_options: options.lanes(),
             u_viewport: [1.0 / size.0 as f32, 1.0 / size.1 as f32, 0.0, 0.0],
             u_exposure: [if t.hdr { t.exposure_scale() } else { 1.0 }, 0.0, 0.0, 0.0],
             u_local: if texture_space {
@@ -293,7 +295,7 @@ impl HeadRenderer {
         let head_pass = f.head_pass.or(match diffusion {
             // The corrected model with shadows: the physical program's
             // local pass, which has the depth map.
-            Diffusion::None => options.shadows.then_some(Pass::Local),
+            Diffusion::None => features.shadows.then_some(Pass::Local),
             Diffusion::PreIntegrated => Some(Pass::PreIntegrated),
             Diffusion::ScreenSpace => Some(Pass::Screen),
             Diffusion::TextureSpace => Some(Pass::Texture),
@@ -303,7 +305,8 @@ impl HeadRenderer {
             paper_fast: technique::paper_path(&t, f.terms) == PaperPath::Fast,
             technique: t,
             head_pass,
-            shadows: options.shadows,
+            features,
+            shadows: features.shadows,
             texture_space,
             skin,
             physical,
@@ -362,11 +365,8 @@ impl HeadRenderer {
     fn irradiance_pass(&self, ctx: &mut dyn RenderingBackend, plan: &Plan, irr: RenderPass) {
         ctx.begin_pass(Some(irr), PassAction::clear_color(0.0, 0.0, 0.0, 0.0));
         if plan.visible {
-            let key = physical::Key {
-                pass: Pass::Irradiance,
-                output: Output::Linear,
-            };
-            self.physical.draw(ctx, key, plan.lod, &plan.physical);
+            self.physical
+                .draw(ctx, plan.irradiance_key(), plan.lod, &plan.physical);
         }
         ctx.end_render_pass();
     }
@@ -397,15 +397,7 @@ impl HeadRenderer {
                     &plan.skin,
                 ),
                 Some(pass) => {
-                    let t = plan.technique;
-                    let output = if linear {
-                        Output::Linear
-                    } else if t.hdr && t.aces {
-                        Output::DisplayAces
-                    } else {
-                        Output::Display
-                    };
-                    let key = physical::Key { pass, output };
+                    let key = plan.head_key(pass, linear);
                     self.physical.draw(ctx, key, plan.lod, &plan.physical)
                 }
             }
@@ -462,6 +454,8 @@ struct Plan {
     technique: Technique,
     /// The physical program's pass that draws the head; None: skin.frag.
     head_pass: Option<Pass>,
+    /// The physical program's parts this frame.
+    features: Features,
     skin: skin::Uniforms,
     physical: physical::Uniforms,
     /// The light's view, where this frame draws its depth map.
@@ -484,6 +478,47 @@ struct Plan {
     /// The pixels the head can cover: the full-screen passes shade only
     /// these (None: all).
     head_rect: Option<[i32; 4]>,
+}
+
+impl Plan {
+    /// Screen-space scattering's first pass.
+    fn irradiance_key(&self) -> physical::Key {
+        physical::Key {
+            pass: Pass::Irradiance,
+            features: self.features,
+            output: Output::Linear,
+        }
+    }
+
+    /// The head pass `pass`, into the HDR target (`linear`) or for the
+    /// display.
+    fn head_key(&self, pass: Pass, linear: bool) -> physical::Key {
+        let t = self.technique;
+        let output = if linear {
+            Output::Linear
+        } else if t.hdr && t.aces {
+            Output::DisplayAces
+        } else {
+            Output::Display
+        };
+        physical::Key {
+            pass,
+            features: self.features,
+            output,
+        }
+    }
+
+    /// The physical pipelines this frame draws with.
+    fn physical_keys(&self) -> Vec<physical::Key> {
+        let mut keys = Vec::new();
+        if self.sss {
+            keys.push(self.irradiance_key());
+        }
+        if let Some(pass) = self.head_pass {
+            keys.push(self.head_key(pass, self.tone_map_after));
+        }
+        keys
+    }
 }
 
 /// The float targets' ids a frame uses (copies, so the frame can borrow

@@ -335,6 +335,67 @@ pub const PHYSICAL_PASSES: [(&str, &str); 5] = [
     ("texture", "DIFFUSE_TEXTURE"),
 ];
 
+/// The parts of the head program beyond the paper a look may switch on,
+/// compiled in or out (skin_physical.glsl reads them as `#define`d
+/// booleans): a part switched off by a uniform still costs its full price on
+/// llvmpipe, which runs both sides of a branch under a mask (the
+/// preintegrated head pass, translucency and Kelemen off, 3.2 against 2.7
+/// times the floor with them compiled out; docs/PERFORMANCE.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct Features {
+    /// Light through thin parts (ears, nostrils).
+    pub translucency: bool,
+    /// Kelemen/Szirmay-Kalos with Beckmann instead of Blinn-Phong.
+    pub kelemen: bool,
+    /// The tissue's thickness from the light's depth map (a head without a
+    /// thickness map) instead of the head's map.
+    pub depth_map: bool,
+    /// Shadows from the light's depth map.
+    pub shadows: bool,
+}
+
+impl Features {
+    /// Every part on.
+    pub const ALL: Features = Features {
+        translucency: true,
+        kelemen: true,
+        depth_map: true,
+        shadows: true,
+    };
+
+    /// A short name for file names and labels: the parts on, by initial
+    /// ("tkds"), or "none".
+    pub fn tag(self) -> String {
+        let parts = [
+            (self.translucency, 't'),
+            (self.kelemen, 'k'),
+            (self.depth_map, 'd'),
+            (self.shadows, 's'),
+        ];
+        let s: String = parts
+            .iter()
+            .filter(|(on, _)| *on)
+            .map(|(_, c)| *c)
+            .collect();
+        if s.is_empty() {
+            "none".to_string()
+        } else {
+            s
+        }
+    }
+
+    /// `FEATURE_*` true or false, one each.
+    fn defines(self) -> [(&'static str, String); 4] {
+        let b = |on: bool| on.to_string();
+        [
+            ("FEATURE_TRANSLUCENCY", b(self.translucency)),
+            ("FEATURE_KELEMEN", b(self.kelemen)),
+            ("FEATURE_DEPTH_MAP", b(self.depth_map)),
+            ("FEATURE_SHADOWS", b(self.shadows)),
+        ]
+    }
+}
+
 /// Numbers the techniques beyond the paper take as `#define`s, from their
 /// owners (src/assets/head, src/shading/preintegrated.rs).
 #[derive(Clone, Copy, Debug)]
@@ -394,15 +455,18 @@ fn physical_defines(k: &SkinConstants, p: &PhysicalConstants) -> Vec<(&'static s
     defines
 }
 
-/// The head program of one pass beyond the paper, writing `output`.
+/// The head program of one pass beyond the paper with `features`, writing
+/// `output`.
 pub fn physical_sources(
     dialect: Dialect,
     pass_switch: &str,
+    features: Features,
     output: Output,
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
-    let defines = physical_pass_defines(pass_switch, output, k, p);
+    let mut defines = physical_pass_defines(pass_switch, features, output, k, p);
+    defines.push(("LIGHT_SPACE", "1".to_string()));
     (
         assemble(dialect, Stage::Vertex, &defines, &[SKIN_COMMON, SKIN_VERT]),
         physical_fragment(dialect, &defines),
@@ -412,11 +476,13 @@ pub fn physical_sources(
 /// The #defines of one pass of skin_physical.frag writing `output`.
 fn physical_pass_defines<'a>(
     pass_switch: &'a str,
+    features: Features,
     output: Output,
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> Vec<(&'a str, String)> {
     let mut defines = vec![(pass_switch, "1".to_string())];
+    defines.extend(features.defines());
     match output {
         Output::Linear => defines.push(("OUTPUT_LINEAR", "1".to_string())),
         Output::Display => {}
@@ -437,13 +503,19 @@ fn physical_fragment(dialect: Dialect, defines: &[(&str, String)]) -> String {
 }
 
 /// Texture-space diffusion's irradiance pass (skin_physical.frag
-/// PASS_UV_IRRADIANCE): a full-screen quad over the UV map, linear output.
+/// PASS_UV_IRRADIANCE): a full-screen quad over the UV map, linear output,
+/// shadowed or not (the pass has no other part to switch).
 pub fn uv_irradiance_sources(
     dialect: Dialect,
+    shadows: bool,
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
-    let defines = physical_pass_defines("PASS_UV_IRRADIANCE", Output::Linear, k, p);
+    let features = Features {
+        shadows,
+        ..Features::default()
+    };
+    let defines = physical_pass_defines("PASS_UV_IRRADIANCE", features, Output::Linear, k, p);
     (
         assemble(dialect, Stage::Vertex, &[], &[POST_VERT]),
         physical_fragment(dialect, &defines),
@@ -469,18 +541,21 @@ pub fn uv_geometry_sources(dialect: Dialect, k: &SkinConstants) -> (String, Stri
 
 /// The function probe of skin_physical.glsl (shaders/probe.vert,
 /// probe_physical.frag), with the head program's numbers: the functions it
-/// evaluates are the ones every pass of [`physical_sources`] compiles.
+/// evaluates are the ones every pass of [`physical_sources`] compiles, and
+/// none depends on [`Features`].
 pub fn probe_physical_sources(
     dialect: Dialect,
     k: &SkinConstants,
     p: &PhysicalConstants,
 ) -> (String, String) {
+    let mut defines = physical_defines(k, p);
+    defines.extend(Features::default().defines());
     (
         assemble(dialect, Stage::Vertex, &[], &[PROBE_VERT]),
         assemble(
             dialect,
             Stage::Fragment,
-            &physical_defines(k, p),
+            &defines,
             &[SKIN_COMMON, SKIN_PHYSICAL, PROBE_PHYSICAL_FRAG],
         ),
     )
@@ -615,14 +690,43 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
         table_size: [128.0, 32.0],
         depth_map_size: 512.0,
     };
+    // Every pass and output with no part and with every part; each part
+    // alone in one pass, and the thickness map's translucency (depth map
+    // off) in one.
+    let alone = [
+        Features {
+            translucency: true,
+            ..Features::default()
+        },
+        Features {
+            kelemen: true,
+            ..Features::default()
+        },
+        Features {
+            shadows: true,
+            ..Features::default()
+        },
+    ];
     for (name, switch) in PHYSICAL_PASSES {
         for output in [Output::Linear, Output::Display, Output::DisplayAces] {
-            let (vs, fs) = physical_sources(dialect, switch, output, k, &p);
-            out.push((format!("physical-{name}-{output:?}"), vs, fs));
+            let mut sets = vec![Features::default(), Features::ALL];
+            if (name, output) == ("texture", Output::Display) {
+                sets.extend(alone);
+            }
+            for features in sets {
+                let (vs, fs) = physical_sources(dialect, switch, features, output, k, &p);
+                out.push((
+                    format!("physical-{name}-{output:?}-{}", features.tag()),
+                    vs,
+                    fs,
+                ));
+            }
         }
     }
-    let (vs, fs) = uv_irradiance_sources(dialect, k, &p);
-    out.push(("uv-irradiance".to_string(), vs, fs));
+    for shadows in [false, true] {
+        let (vs, fs) = uv_irradiance_sources(dialect, shadows, k, &p);
+        out.push((format!("uv-irradiance-shadows{shadows}"), vs, fs));
+    }
     let (vs, fs) = uv_geometry_sources(dialect, k);
     out.push(("uv-geometry".to_string(), vs, fs));
     let (vs, fs) = probe_physical_sources(dialect, k, &p);
@@ -696,6 +800,60 @@ mod tests {
     fn the_guards_can_be_removed() {
         let bare = unguarded_common().expect("skin_common.glsl guards changed: update GUARDS");
         assert!(!bare.contains("> 0.0 ? pow") && !bare.contains("MIN_LENGTH_SQUARED ?"));
+    }
+
+    #[test]
+    fn each_part_is_a_boolean_define_and_every_set_has_its_own_tag() {
+        let k = SkinConstants {
+            noise_tiling: 1.0,
+            noise_mean: 0.5,
+            min_length_squared: 1e-12,
+        };
+        let p = PhysicalConstants {
+            thickness_mm_at_one: 40.0,
+            kappa_max_per_mm: 0.5,
+            table_size: [128.0, 32.0],
+            depth_map_size: 512.0,
+        };
+        let src = |f: Features| {
+            physical_sources(
+                Dialect::Es100,
+                "DIFFUSE_TEXTURE",
+                f,
+                Output::Display,
+                &k,
+                &p,
+            )
+            .1
+        };
+        let none = src(Features::default());
+        let all = src(Features::ALL);
+        for name in ["TRANSLUCENCY", "KELEMEN", "DEPTH_MAP", "SHADOWS"] {
+            assert!(
+                none.contains(&format!("#define FEATURE_{name} false\n")),
+                "{name}"
+            );
+            assert!(
+                all.contains(&format!("#define FEATURE_{name} true\n")),
+                "{name}"
+            );
+        }
+        let mut tags: Vec<String> = (0..16)
+            .map(|bits: u8| {
+                Features {
+                    translucency: bits & 1 != 0,
+                    kelemen: bits & 2 != 0,
+                    depth_map: bits & 4 != 0,
+                    shadows: bits & 8 != 0,
+                }
+                .tag()
+            })
+            .collect();
+        tags.sort();
+        tags.dedup();
+        assert_eq!(tags.len(), 16);
+        assert_eq!(Features::default().tag(), "none");
+        assert_eq!(Features::ALL.tag(), "tkds");
     }
 
     #[test]

@@ -1,6 +1,7 @@
 //! Colour and Fresnel facts that every part of the sample shares: the sRGB
 //! transfer functions both ways and Schlick's Fresnel with skin's F0, each
-//! as the shaders compute it (shaders/skin_common.glsl), once.
+//! as the shaders compute it (shaders/skin_common.glsl), once; the shaders'
+//! sRGB encode is a fit to the exact curve here ([`SRGB_ENCODE_FIT`]).
 //!
 //! Generic over [`Scalar`] so that the f64 reference, its fp16 emulation,
 //! the f32 texture bakers and the build script all call the same code; only
@@ -74,6 +75,27 @@ pub fn linear_to_srgb<T: Scalar>(linear: T) -> T {
     }
 }
 
+/// The shaders' sRGB encode above the knee (skin_common.glsl
+/// `linear_to_srgb`): 1.055 x^(1/2.4) - 0.055 fitted as
+/// a sqrt(x) + b x^(1/4) + c x^(1/8) + d x, three square roots where the
+/// exact curve needs a pow, which llvmpipe computes as an exp2 of a log2.
+/// Weighted least squares on (0.0031308, 1] with the weights summing to 1
+/// (exact at 1), refined towards minimax; its error there is under 0.012
+/// of an 8-bit step in f32 (tested below).
+pub const SRGB_ENCODE_FIT: [f32; 4] = [0.6426715, 0.71184194, -0.33677137, -0.017742071];
+
+/// [`linear_to_srgb`] as the shaders compute it, in f32.
+pub fn linear_to_srgb_fit(linear: f32) -> f32 {
+    if linear <= 0.0031308 {
+        return linear.max(0.0) * 12.92;
+    }
+    let [a, b, c, d] = SRGB_ENCODE_FIT;
+    let r2 = linear.sqrt();
+    let r4 = r2.sqrt();
+    let r8 = r4.sqrt();
+    (a * r2 + b * r4 + c * r8 + d * linear).min(1.0)
+}
+
 /// The 8-bit code nearest to the sRGB encoding of `linear` (clamped to
 /// [0, 1]).
 pub fn linear_to_srgb8(linear: f64) -> u8 {
@@ -117,6 +139,33 @@ mod tests {
         let hi = ((knee + 0.055) / 1.055f64).powf(2.4);
         assert!((srgb_to_linear(knee) - hi).abs() < 1e-7);
         assert_eq!(srgb_to_linear(0.5f32), srgb_to_linear(0.5f64) as f32);
+    }
+
+    #[test]
+    fn the_shaders_srgb_encode_is_within_an_eightieth_of_a_step() {
+        let n = 1_000_000;
+        let worst = (0..=n)
+            .map(|k| {
+                let x = k as f64 / n as f64;
+                let fit = linear_to_srgb_fit(x as f32) as f64;
+                (fit - linear_to_srgb(x)).abs() * 255.0
+            })
+            .fold(0.0, f64::max);
+        assert!(worst < 0.012, "{worst} of an 8-bit step");
+        assert!(linear_to_srgb_fit(1.0) <= 1.0 && linear_to_srgb_fit(1.0) > 1.0 - 1e-6);
+        // Continuous at the knee to well under a step.
+        let knee = 0.0031308f32;
+        let [a, b, c, d] = SRGB_ENCODE_FIT;
+        let above =
+            a * knee.sqrt() + b * knee.sqrt().sqrt() + c * knee.sqrt().sqrt().sqrt() + d * knee;
+        assert!((above - knee * 12.92).abs() * 255.0 < 0.012);
+    }
+
+    #[test]
+    fn the_shaders_hold_the_same_fit() {
+        let [a, b, c, d] = SRGB_ENCODE_FIT;
+        let line = format!("const vec4 SRGB_ENCODE_FIT = vec4({a:?}, {b:?}, {c:?}, {d:?});");
+        assert!(crate::shading::glsl::SKIN_COMMON.contains(&line), "{line}");
     }
 
     #[test]

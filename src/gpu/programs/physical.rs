@@ -1,9 +1,10 @@
 //! The head program of the techniques beyond the paper
-//! (shaders/skin_physical.frag, skin_physical.glsl): one pipeline per pass
-//! and output, built at start-up, drawing the skin program's own vertex and
-//! index buffers (src/gpu/programs/skin.rs) with its own textures: the
-//! albedo baked at load, the skin program's normal map and noise, thickness,
-//! Penner's table, the diffused irradiance and the light's depth map.
+//! (shaders/skin_physical.frag, skin_physical.glsl): one pipeline per pass,
+//! parts and output, each built the first time a frame needs it, drawing
+//! the skin program's own vertex and index buffers
+//! (src/gpu/programs/skin.rs) with its own textures: the albedo baked at
+//! load, the skin program's normal map and noise, thickness, Penner's
+//! table, the diffused irradiance and the light's depth map.
 
 use glam::Mat4;
 use miniquad::{Bindings, Pipeline, RenderingBackend, ShaderMeta, TextureId, UniformsSource};
@@ -13,7 +14,7 @@ use crate::assets::HeadAssets;
 use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::uniform_block;
-use crate::shading::glsl::{self, Dialect, Output, PhysicalConstants};
+use crate::shading::glsl::{self, Dialect, Features, Output, PhysicalConstants};
 use crate::shading::{bake, preintegrated};
 
 /// Which pass of shaders/skin_physical.frag (src/shading/glsl.rs PHYSICAL_PASSES).
@@ -37,33 +38,13 @@ impl Pass {
     }
 }
 
+/// One pipeline: its pass, the parts compiled in, and what it writes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Key {
     pub pass: Pass,
+    pub features: Features,
     pub output: Output,
 }
-
-const fn key(pass: Pass, output: Output) -> Key {
-    Key { pass, output }
-}
-
-/// The pipelines the app draws with: each look's head pass for the
-/// display with and without ACES (HDR tone maps in the head pass),
-/// screen-space scattering's first pass, and the local pass (`corrected`
-/// with shadows, and the accuracy run's no-diffusion row). Texture-space
-/// diffusion's first pass draws no mesh: src/gpu/programs/texture_space.rs
-/// builds it.
-pub const APP_KEYS: [Key; 9] = [
-    key(Pass::PreIntegrated, Output::Display),
-    key(Pass::PreIntegrated, Output::DisplayAces),
-    key(Pass::Irradiance, Output::Linear),
-    key(Pass::Screen, Output::Display),
-    key(Pass::Screen, Output::DisplayAces),
-    key(Pass::Texture, Output::Display),
-    key(Pass::Texture, Output::DisplayAces),
-    key(Pass::Local, Output::Display),
-    key(Pass::Local, Output::DisplayAces),
-];
 
 pub const IMAGES: [&str; 7] = [
     "u_albedo",
@@ -89,7 +70,6 @@ uniform_block! {
         u_light_color: [f32; 4] = Float4,
         u_specular_power: f32 = Float1,
         u_terms: [f32; 4] = Float4,
-        u_options: [f32; 4] = Float4,
         u_viewport: [f32; 4] = Float4,
         u_exposure: [f32; 4] = Float4,
         u_local: [f32; 4] = Float4,
@@ -101,35 +81,6 @@ pub fn meta() -> ShaderMeta {
     ShaderMeta {
         images: IMAGES.iter().map(|s| s.to_string()).collect(),
         uniforms: Uniforms::layout(),
-    }
-}
-
-/// What the `u_options` uniform switches, lane by lane; the shader reads
-/// them through skin_physical.glsl's translucency_on(), kelemen_on() and
-/// depth_map_on().
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct Options {
-    /// Light through thin parts (ears, nostrils).
-    pub translucency: bool,
-    /// Kelemen/Szirmay-Kalos with Beckmann instead of Blinn-Phong.
-    pub kelemen: bool,
-    /// The tissue's thickness from the light's depth map (a head without a
-    /// thickness map) instead of the head's map.
-    pub depth_map: bool,
-    /// Shadows from the light's depth map.
-    pub shadows: bool,
-}
-
-impl Options {
-    /// The uniform: 1 on, 0 off, in lanes x, y, z, w.
-    pub fn lanes(self) -> [f32; 4] {
-        let on = |b: bool| if b { 1.0 } else { 0.0 };
-        [
-            on(self.translucency),
-            on(self.kelemen),
-            on(self.depth_map),
-            on(self.shadows),
-        ]
     }
 }
 
@@ -166,7 +117,12 @@ fn opaque_thickness() -> Image {
 }
 
 pub struct Physical {
-    pipelines: Vec<(Key, Pipeline)>,
+    dialect: Dialect,
+    /// Built on first use: a look's parts are switched at run time, and
+    /// every combination built at start-up would be over a hundred
+    /// pipelines. None where the build failed (said once, then the head is
+    /// not drawn).
+    pipelines: Vec<(Key, Option<Pipeline>)>,
     /// Full mesh, then the decimated one where built; with index counts.
     bindings: Vec<(bool, Bindings, i32)>,
     /// Whether the head has a thickness map (translucency possible).
@@ -174,31 +130,17 @@ pub struct Physical {
 }
 
 impl Physical {
-    /// Builds `keys` over the skin program's buffers, normal map and noise.
-    /// The irradiance and depth-map slots start at `empty` (a 1x1 black
-    /// texture until the first target exists).
+    /// The textures over the skin program's buffers, normal map and noise;
+    /// no pipeline yet ([`Physical::prepare`]). The irradiance and
+    /// depth-map slots start at `empty` (a 1x1 black texture until the
+    /// first target exists).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         dialect: Dialect,
         head: &HeadAssets,
         skin: &Skin,
-        keys: &[Key],
         empty: TextureId,
-    ) -> Result<Physical, String> {
-        let k = skin::constants();
-        let p = constants();
-        let mut pipelines = Vec::new();
-        for key in keys {
-            let (vs, fs) = glsl::physical_sources(dialect, key.pass.switch(), key.output, &k, &p);
-            let label = format!(
-                "skin shader ({:?}, {:?}, GLSL {})",
-                key.pass,
-                key.output,
-                dialect.name()
-            );
-            let pipeline = skin::new_pipeline_with(ctx, &vs, &fs, true, meta(), &label)?;
-            pipelines.push((*key, pipeline));
-        }
+    ) -> Physical {
         let thickness = match &head.thickness {
             Some(t) => textures::upload(ctx, t, Sampling::Trilinear),
             None => textures::upload(ctx, &opaque_thickness(), Sampling::BilinearClamp),
@@ -214,11 +156,44 @@ impl Physical {
                 bindings.push((lod, b, count));
             }
         }
-        Ok(Physical {
-            pipelines,
+        Physical {
+            dialect,
+            pipelines: Vec::new(),
             bindings,
             has_thickness: head.thickness.is_some(),
-        })
+        }
+    }
+
+    /// Builds `key`'s pipeline unless built (or tried) before: a frame
+    /// calls this before [`Physical::draw`]. The first frame of a new
+    /// combination pays its compile (tens of ms on llvmpipe).
+    pub fn prepare(&mut self, ctx: &mut dyn RenderingBackend, key: Key) {
+        if self.pipelines.iter().any(|(k, _)| *k == key) {
+            return;
+        }
+        let (vs, fs) = glsl::physical_sources(
+            self.dialect,
+            key.pass.switch(),
+            key.features,
+            key.output,
+            &skin::constants(),
+            &constants(),
+        );
+        let label = format!(
+            "skin shader ({:?}, parts {}, {:?}, GLSL {})",
+            key.pass,
+            key.features.tag(),
+            key.output,
+            self.dialect.name()
+        );
+        let pipeline = match skin::new_pipeline_with(ctx, &vs, &fs, true, meta(), &label) {
+            Ok(p) => Some(p),
+            Err(e) => {
+                eprintln!("error: {e}");
+                None
+            }
+        };
+        self.pipelines.push((key, pipeline));
     }
 
     /// Points u_depth_map at the light's depth map.
@@ -237,9 +212,10 @@ impl Physical {
     }
 
     /// Draws the head with one pipeline; `lod` picks the decimated mesh
-    /// where built. A key that was not built draws nothing.
+    /// where built. A key not prepared, or whose build failed, draws
+    /// nothing.
     pub fn draw(&self, ctx: &mut dyn RenderingBackend, key: Key, lod: bool, u: &Uniforms) {
-        let Some((_, pipeline)) = self.pipelines.iter().find(|(k, _)| *k == key) else {
+        let Some((_, Some(pipeline))) = self.pipelines.iter().find(|(k, _)| *k == key) else {
             return;
         };
         let found = self.bindings.iter().find(|(l, _, _)| *l == lod);

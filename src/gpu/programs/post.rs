@@ -75,7 +75,7 @@ pub struct Curve {
     pub aces: bool,
     /// A factor on linear colour (2^EV), > 0.
     pub exposure: f32,
-    /// The display encoding: pow(c, 1 / gamma), or exact sRGB where 0.
+    /// The display encoding: pow(c, 1 / gamma), or sRGB where 0.
     pub gamma: f32,
 }
 

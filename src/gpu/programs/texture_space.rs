@@ -268,8 +268,9 @@ pub struct TextureSpace {
     /// `geometry_for` (the head's model matrix), None before the first.
     geometry_maps: [Target; 3],
     geometry_for: Option<Mat4>,
-    /// The irradiance pass, reading the depth map and the surface maps.
-    irradiance_pipeline: Pipeline,
+    /// The irradiance pass, reading the depth map and the surface maps:
+    /// unshadowed, then shadowed.
+    irradiance_pipelines: [Pipeline; 2],
     irradiance_bindings: Bindings,
     /// The irradiance in UV space and D[E]'s wide part; the blurs' own
     /// targets live on in `blurs`' passes.
@@ -317,12 +318,19 @@ impl TextureSpace {
             index_count,
         };
         let geometry_maps = [(); 3].map(|_| new_target(ctx, TSD_SIZE, FilterMode::Nearest));
-        let irradiance_pipeline = post::fullscreen_pipeline(
-            ctx,
-            glsl::uv_irradiance_sources(dialect, &k, &physical::constants()),
-            irradiance_meta(),
-            &label("irradiance"),
-        )?;
+        let mut irradiance_pipeline = |shadows: bool| {
+            post::fullscreen_pipeline(
+                ctx,
+                glsl::uv_irradiance_sources(dialect, shadows, &k, &physical::constants()),
+                irradiance_meta(),
+                &label(if shadows {
+                    "irradiance, shadowed"
+                } else {
+                    "irradiance"
+                }),
+            )
+        };
+        let irradiance_pipelines = [irradiance_pipeline(false)?, irradiance_pipeline(true)?];
         let stretch_img = stretch_image(head, TSD_SIZE);
         let spacing_mm = median_texel_mm(&stretch_img);
         let stretch = textures::upload(ctx, &stretch_img, Sampling::NearestClamp);
@@ -430,7 +438,7 @@ impl TextureSpace {
             mesh,
             geometry_maps,
             geometry_for: None,
-            irradiance_pipeline,
+            irradiance_pipelines,
             irradiance_bindings,
             irradiance,
             diffused,
@@ -461,7 +469,7 @@ impl TextureSpace {
         if self.drawn == Some(drawn) {
             return self.diffused.texture;
         }
-        self.irradiance_pass(ctx, u);
+        self.irradiance_pass(ctx, u, drawn.shadows);
         // The unblurred level's Gaussians are under half a texel here: the
         // head pass adds them from its own pixel's E (u_local), at the
         // normal map's resolution, so the map carries only the wide ones.
@@ -497,9 +505,14 @@ impl TextureSpace {
 
     /// The irradiance entering the skin at each texel, with coverage in
     /// alpha, 0 in the gaps: one full-screen pass over the surface maps.
-    fn irradiance_pass(&self, ctx: &mut dyn RenderingBackend, u: &physical::Uniforms) {
+    fn irradiance_pass(
+        &self,
+        ctx: &mut dyn RenderingBackend,
+        u: &physical::Uniforms,
+        shadows: bool,
+    ) {
         ctx.begin_pass(Some(self.irradiance.pass), PassAction::Nothing);
-        ctx.apply_pipeline(&self.irradiance_pipeline);
+        ctx.apply_pipeline(&self.irradiance_pipelines[shadows as usize]);
         ctx.apply_bindings(&self.irradiance_bindings);
         ctx.apply_uniforms(UniformsSource::table(u));
         ctx.draw(0, QUAD_INDICES, 1);

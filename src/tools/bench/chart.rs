@@ -47,6 +47,54 @@ fn error_axis(e: f64) -> f64 {
     (1.0 + e.max(0.0)).log10()
 }
 
+/// A label's height on the chart with a pixel's gap (the font's 7 rows),
+/// how far it sits from its point, and the vertical step between the
+/// places tried for it.
+const LABEL_H: i32 = font::GLYPH_H as i32 + 2;
+const LABEL_GAP: i32 = 11;
+const LABEL_STEP: i32 = 12;
+/// How many steps above and below its point a label may move.
+const LABEL_TRIES: i32 = 5;
+/// Half the side of the box a point's marker (disc and ring) covers.
+const MARKER: i32 = 9;
+
+/// Each label's top-left corner: beside its point (`anchors`), at the
+/// first place, right of it then left, on its row then a step further up
+/// or down each time, whose box (`widths` wide) overlaps no label placed
+/// before it and no point's marker and lies inside `area` (left, top,
+/// right, bottom); where none is free, the first place.
+fn place_labels(anchors: &[(i32, i32)], widths: &[i32], area: [i32; 4]) -> Vec<(i32, i32)> {
+    let overlaps = |a: [i32; 4], b: [i32; 4]| {
+        a[0] < b[0] + b[2] && b[0] < a[0] + a[2] && a[1] < b[1] + b[3] && b[1] < a[1] + a[3]
+    };
+    let markers: Vec<[i32; 4]> = anchors
+        .iter()
+        .map(|&(x, y)| [x - MARKER, y - MARKER, 2 * MARKER, 2 * MARKER])
+        .collect();
+    let mut placed: Vec<[i32; 4]> = Vec::new();
+    let mut out = Vec::new();
+    for (&(x, y), &w) in anchors.iter().zip(widths) {
+        let mut tries = Vec::new();
+        for k in 0..=LABEL_TRIES {
+            for dy in if k == 0 { vec![0] } else { vec![-k, k] } {
+                let top = y - LABEL_H / 2 + dy * LABEL_STEP;
+                tries.push((x + LABEL_GAP, top));
+                tries.push((x - LABEL_GAP - w, top));
+            }
+        }
+        let free = |&&(lx, ly): &&(i32, i32)| {
+            let r = [lx, ly, w, LABEL_H];
+            let inside =
+                lx >= area[0] && ly >= area[1] && lx + w <= area[2] && ly + LABEL_H <= area[3];
+            inside && !placed.iter().chain(&markers).any(|&o| overlaps(r, o))
+        };
+        let at = *tries.iter().find(free).unwrap_or(&tries[0]);
+        placed.push([at.0, at.1, w, LABEL_H]);
+        out.push(at);
+    }
+    out
+}
+
 /// The chart as RGB8, rows top-down, `WIDTH` x `HEIGHT`.
 /// Tick steps on the cost axis, finest first, and the most ticks drawn.
 const TICK_STEPS: [f64; 6] = [0.5, 1.0, 2.0, 5.0, 10.0, 20.0];
@@ -107,21 +155,37 @@ pub fn render(title: &str, x_label: &str, points: &[Point]) -> Vec<u8> {
         c.line(a, (b.0, a.1), FRONT);
         c.line((b.0, a.1), b, FRONT);
     }
-    // Labels alternate sides a little so that neighbours stay readable.
-    for (i, (p, f)) in points.iter().zip(&front).enumerate() {
-        let (x, y) = (px(p.cost), py(p.error_lsb));
+    let anchors: Vec<(i32, i32)> = points
+        .iter()
+        .map(|p| (px(p.cost), py(p.error_lsb)))
+        .collect();
+    let widths: Vec<i32> = points
+        .iter()
+        .map(|p| Canvas::text_width(&p.label))
+        .collect();
+    // Labels may run into the right margin, not over the axes' numbers.
+    let places = place_labels(
+        &anchors,
+        &widths,
+        [x0 + 1, y1 - LABEL_H, WIDTH as i32 - 2, y0 - 1],
+    );
+    for (((p, f), &(x, y)), &(lx, ly)) in points.iter().zip(&front).zip(&anchors).zip(&places) {
+        let ink = if *f { FRONT } else { AXIS };
         c.disc(x, y, 3, if *f { FRONT } else { POINT });
         if *f {
             c.ring(x, y, 7, FRONT);
         }
-        let dy = if i % 2 == 0 { -12 } else { 6 };
-        c.text(
-            &atlas,
-            x + 8,
-            y + dy,
-            &p.label,
-            if *f { FRONT } else { AXIS },
-        );
+        // A label moved off its point's row is tied to it by a line.
+        let mid = ly + LABEL_H / 2;
+        if (mid - y).abs() > LABEL_STEP {
+            let edge = if lx > x {
+                lx - 2
+            } else {
+                lx + Canvas::text_width(&p.label) + 2
+            };
+            c.line((x, y), (edge, mid), ink);
+        }
+        c.text(&atlas, lx, ly, &p.label, ink);
     }
     c.text(&atlas, x1 + 10, y1 + 10, "RED: PARETO FRONT", FRONT);
     c.rgb
@@ -148,6 +212,36 @@ mod tests {
             p("d", 1.5, 5.0),
         ];
         assert_eq!(pareto_front(&pts), vec![true, true, false, true]);
+    }
+
+    #[test]
+    fn labels_of_crowded_points_do_not_overlap() {
+        // Four points within a few pixels, as preintegrated, kelemen and
+        // translucent fall on the diffusion chart.
+        let anchors = [(300, 200), (303, 201), (306, 200), (312, 202), (330, 215)];
+        let widths = [110, 50, 120, 70, 40];
+        let area = [0, 0, 960, 600];
+        let at = place_labels(&anchors, &widths, area);
+        let boxes: Vec<[i32; 4]> = at
+            .iter()
+            .zip(widths)
+            .map(|(&(x, y), w)| [x, y, w, LABEL_H])
+            .collect();
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                let apart = a[0] + a[2] <= b[0]
+                    || b[0] + b[2] <= a[0]
+                    || a[1] + a[3] <= b[1]
+                    || b[1] + b[3] <= a[1];
+                assert!(apart, "{a:?} overlaps {b:?}");
+            }
+        }
+        // A lone point keeps its label on its own row, to its right.
+        let lone = place_labels(&[(100, 100)], &[30], area);
+        assert_eq!(lone, vec![(100 + LABEL_GAP, 100 - LABEL_H / 2)]);
+        // One on the bottom axis keeps its label above the axis.
+        let low = place_labels(&[(100, 500)], &[30], [0, 0, 960, 500]);
+        assert!(low[0].1 + LABEL_H <= 500, "{low:?}");
     }
 
     #[test]
