@@ -185,8 +185,9 @@ void main() {
     float wrap = translucency_on() ? translucency_wrap(NgoL, depth_map_on()) : 0.0;
     if (depth_map_on()) {
         // The depth map has no mipmaps, so its fetch may sit in a branch:
-        // where the wrap is 0 (the side facing the light) the thickness and
-        // the transmittance's six exponentials are skipped.
+        // a GPU skips the thickness and the transmittance's six
+        // exponentials where a group of pixels all face the light (wrap 0);
+        // llvmpipe runs both sides under a mask and skips nothing.
         if (wrap > 0.0) {
             through = skin_translucency(wrap, thickness_mm(p));
         }
