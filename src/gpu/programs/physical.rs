@@ -166,7 +166,8 @@ impl Physical {
 
     /// Builds `key`'s pipeline unless built (or tried) before: a frame
     /// calls this before [`Physical::draw`]. The first frame of a new
-    /// combination pays its compile (tens of ms on llvmpipe).
+    /// combination pays its link; llvmpipe compiles a shader at its first
+    /// draw either way (docs/PERFORMANCE.md, "Start-up").
     pub fn prepare(&mut self, ctx: &mut dyn RenderingBackend, key: Key) {
         if self.pipelines.iter().any(|(k, _)| *k == key) {
             return;
