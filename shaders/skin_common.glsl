@@ -38,9 +38,9 @@ vec3 half_vector(vec3 L, vec3 V) {
 // is exact below the knee (12.92 c) and above it a fit of
 // 1.055 c^(1/2.4) - 0.055 in c's square, fourth and eighth roots and c
 // itself, exact at 1 and within 0.012 of an 8-bit step on (0.0031308, 1]
-// (for c in [0, 1]: callers clamp first)
 // (src/util/colour.rs linear_to_srgb_fit, tested there): three square roots
-// instead of a pow (an exp2 of a log2 on llvmpipe) per channel.
+// instead of a pow (an exp2 of a log2 on llvmpipe) per channel. For c in
+// [0, 1]: callers clamp first.
 vec3 srgb_to_linear(vec3 c) {
     vec3 lo = c / 12.92;
     vec3 hi = pow_safe((c + 0.055) / 1.055, 2.4);

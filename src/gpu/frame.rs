@@ -202,9 +202,6 @@ impl HeadRenderer {
         marker: Option<&Marker>,
     ) {
         let plan = self.plan(f, width, height);
-        for key in plan.physical_keys() {
-            self.physical.prepare(ctx, key);
-        }
         if let Some(light_view_proj) = plan.light_view_proj {
             self.depth_map_pass(ctx, &plan, f.light, light_view_proj);
         }
@@ -213,7 +210,7 @@ impl HeadRenderer {
                 light: f.light,
                 light_color: plan.physical.u_light_color,
                 diffuse_term: plan.physical.u_terms[1],
-                shadows: plan.shadows,
+                shadows: plan.features.shadows,
             };
             let map = ts.diffuse(ctx, &plan.physical, drawn);
             self.physical.set_irradiance(map);
@@ -306,7 +303,6 @@ impl HeadRenderer {
             technique: t,
             head_pass,
             features,
-            shadows: features.shadows,
             texture_space,
             skin,
             physical,
@@ -362,7 +358,7 @@ impl HeadRenderer {
 
     /// Screen-space scattering's first pass: the irradiance entering the
     /// skin and the view depth, into the float target the blur spreads.
-    fn irradiance_pass(&self, ctx: &mut dyn RenderingBackend, plan: &Plan, irr: RenderPass) {
+    fn irradiance_pass(&mut self, ctx: &mut dyn RenderingBackend, plan: &Plan, irr: RenderPass) {
         ctx.begin_pass(Some(irr), PassAction::clear_color(0.0, 0.0, 0.0, 0.0));
         if plan.visible {
             self.physical
@@ -374,7 +370,7 @@ impl HeadRenderer {
     /// The shaded head into `target` (None: the window); linear for the
     /// HDR target, else each model's own display output.
     fn head_pass(
-        &self,
+        &mut self,
         ctx: &mut dyn RenderingBackend,
         plan: &Plan,
         target: Option<RenderPass>,
@@ -467,8 +463,6 @@ struct Plan {
     sss: bool,
     /// Texture-space diffusion: its map first (redrawn if the light moved).
     texture_space: bool,
-    /// The depth map casts shadows this frame.
-    shadows: bool,
     /// The head goes into the HDR target and is tone mapped out of it
     /// (the skin program with HDR; the physical program tone maps in its
     /// own pass).
@@ -506,18 +500,6 @@ impl Plan {
             features: self.features,
             output,
         }
-    }
-
-    /// The physical pipelines this frame draws with.
-    fn physical_keys(&self) -> Vec<physical::Key> {
-        let mut keys = Vec::new();
-        if self.sss {
-            keys.push(self.irradiance_key());
-        }
-        if let Some(pass) = self.head_pass {
-            keys.push(self.head_key(pass, self.tone_map_after));
-        }
-        keys
     }
 }
 

@@ -131,7 +131,7 @@ pub struct Physical {
 
 impl Physical {
     /// The textures over the skin program's buffers, normal map and noise;
-    /// no pipeline yet ([`Physical::prepare`]). The irradiance and
+    /// no pipeline yet ([`Physical::draw`] builds each on first use). The irradiance and
     /// depth-map slots start at `empty` (a 1x1 black texture until the
     /// first target exists).
     pub fn new(
@@ -164,13 +164,12 @@ impl Physical {
         }
     }
 
-    /// Builds `key`'s pipeline unless built (or tried) before: a frame
-    /// calls this before [`Physical::draw`]. The first frame of a new
-    /// combination pays its link; llvmpipe compiles a shader at its first
-    /// draw either way (docs/PERFORMANCE.md, "Start-up").
-    pub fn prepare(&mut self, ctx: &mut dyn RenderingBackend, key: Key) {
-        if self.pipelines.iter().any(|(k, _)| *k == key) {
-            return;
+    /// `key`'s pipeline, built unless built (or tried) before: the first
+    /// frame of a new combination pays its link; llvmpipe compiles a shader
+    /// at its first draw either way (docs/PERFORMANCE.md, "Start-up").
+    fn pipeline(&mut self, ctx: &mut dyn RenderingBackend, key: Key) -> Option<Pipeline> {
+        if let Some(&(_, p)) = self.pipelines.iter().find(|(k, _)| *k == key) {
+            return p;
         }
         let (vs, fs) = glsl::physical_sources(
             self.dialect,
@@ -195,6 +194,7 @@ impl Physical {
             }
         };
         self.pipelines.push((key, pipeline));
+        pipeline
     }
 
     /// Points u_depth_map at the light's depth map.
@@ -212,18 +212,18 @@ impl Physical {
         }
     }
 
-    /// Draws the head with one pipeline; `lod` picks the decimated mesh
-    /// where built. A key not prepared, or whose build failed, draws
-    /// nothing.
-    pub fn draw(&self, ctx: &mut dyn RenderingBackend, key: Key, lod: bool, u: &Uniforms) {
-        let Some((_, Some(pipeline))) = self.pipelines.iter().find(|(k, _)| *k == key) else {
+    /// Draws the head with `key`'s pipeline, built on first use; `lod`
+    /// picks the decimated mesh where built. A key whose build failed
+    /// draws nothing.
+    pub fn draw(&mut self, ctx: &mut dyn RenderingBackend, key: Key, lod: bool, u: &Uniforms) {
+        let Some(pipeline) = self.pipeline(ctx, key) else {
             return;
         };
         let found = self.bindings.iter().find(|(l, _, _)| *l == lod);
         let Some((_, bindings, count)) = found.or(self.bindings.first()) else {
             return;
         };
-        ctx.apply_pipeline(pipeline);
+        ctx.apply_pipeline(&pipeline);
         ctx.apply_bindings(bindings);
         ctx.apply_uniforms(UniformsSource::table(u));
         ctx.draw(0, *count, 1);
