@@ -125,12 +125,14 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 }
 
 /// Diffusion (docs/ACCURACY.md, "Diffusion"): every technique's final image against the brute-force
-/// reference (diffusion.csv, src/tools/accuracy/diffusion.rs). Measured with
-/// --quick (256² reference texels, 256x256 frames) on llvmpipe:
-///   side-lit close-up: none 2.16 RMSE / 81 max, preintegrated 2.14 / 79,
-///   sss 11/17/25 1.75 / 1.70 / 1.67 (max 71-76), tsd 1.55, paper 64 / 113;
-///   three-quarter: none 2.54 / 66, preintegrated 2.53 / 66, sss 2.00-1.96,
-///   tsd 1.94.
+/// reference (diffusion.csv, src/tools/accuracy/diffusion.rs), whose shadow
+/// is the light's depth map as the GPU draws it. Measured with --quick
+/// (256² reference texels, 256x256 frames) on llvmpipe:
+///   side-lit close-up: none 2.06 RMSE / 87 max, preintegrated 2.04 / 85,
+///   sss 11/17/25 1.66 / 1.62 / 1.59 (max 77-82), tsd 1.50, paper 64 / 113;
+///   three-quarter: none 2.26 / 66, preintegrated 2.25 / 66, sss 1.67-1.63,
+///   tsd 1.69.
+/// The same rows against the ray-cast reference are there too.
 /// What must hold: screen-space scattering is closer to the reference
 /// than no diffusion at all in every pose (the blur is what the reference
 /// does); the pre-integrated lookup is not farther than no diffusion (it
@@ -139,13 +141,21 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 fn diffusion_against_the_brute_force_reference(out: &Path) {
     let text = std::fs::read_to_string(out.join("diffusion.csv")).expect("diffusion.csv");
     let mut rows: HashMap<(String, String), (f64, u32)> = HashMap::new();
+    let mut ray_cast = 0;
     for l in text.lines().skip(1) {
         let f: Vec<&str> = l.split(',').collect();
-        rows.insert(
-            (f[0].to_string(), f[1].to_string()),
-            (f[2].parse().unwrap(), f[3].parse().unwrap()),
-        );
+        match f[1] {
+            "depth map" => {
+                rows.insert(
+                    (f[0].to_string(), f[2].to_string()),
+                    (f[3].parse().unwrap(), f[4].parse().unwrap()),
+                );
+            }
+            "ray cast" => ray_cast += 1,
+            other => panic!("reference {other}: {l}"),
+        }
     }
+    assert_eq!(ray_cast, rows.len(), "a ray-cast row for each: {text}");
     let poses: std::collections::BTreeSet<String> = rows.keys().map(|k| k.0.clone()).collect();
     assert!(poses.len() >= 2, "{text}");
     for pose in &poses {
@@ -178,9 +188,32 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
     }
     for f in [
         "diffusion_side_lit_closeup_reference.png",
+        "diffusion_side_lit_closeup_reference_ray_cast.png",
         "heat_diffusion_side_lit_closeup_sss_17.png",
+        "heat_diffusion_side_lit_closeup_ray_cast_sss_17.png",
     ] {
         assert!(out.join(f).is_file(), "{f} missing");
+    }
+    reference_depth_map_is_the_gpus(out);
+}
+
+/// The reference's depth map (src/shading/depth_map.rs, on the CPU)
+/// against the one the GPU drew for the same light (depth_map.csv).
+/// Measured on llvmpipe: coverage the same at every one of the 512²
+/// texels, distances at most 0.25 / 0.50 mm apart (one binary16 step),
+/// at both poses. A texel or two of coverage may go either way where a
+/// texel centre lies on an edge of the silhouette.
+fn reference_depth_map_is_the_gpus(out: &Path) {
+    let text = std::fs::read_to_string(out.join("depth_map.csv")).expect("depth_map.csv");
+    let lines: Vec<&str> = text.lines().skip(1).collect();
+    assert_eq!(lines.len(), 2, "{text}");
+    for l in lines {
+        let f: Vec<&str> = l.split(',').collect();
+        let n = |i: usize| f[i].parse::<f64>().unwrap();
+        assert_eq!(n(1), 512.0 * 512.0, "{l}");
+        assert!(n(2) <= 8.0, "coverage differs: {l}");
+        assert_eq!(n(3), 0.0, "distances more than a step apart: {l}");
+        assert!(n(4) <= 0.5, "{l}");
     }
 }
 

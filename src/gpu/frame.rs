@@ -185,6 +185,13 @@ impl HeadRenderer {
         }
     }
 
+    /// The light's depth map as last drawn, if one was (the accuracy run
+    /// compares it with its CPU mirror, src/shading/depth_map.rs).
+    pub fn depth_map_texture(&self) -> Option<miniquad::TextureId> {
+        let dm = self.depth_map.as_ref()?;
+        dm.drawn.map(|_| dm.texture)
+    }
+
     /// Points the `Texture` pass at a diffused irradiance map in UV space.
     pub fn set_irradiance_map(&mut self, texture: miniquad::TextureId) {
         self.physical.set_irradiance(texture);

@@ -49,6 +49,7 @@ use crate::assets::import::images::Image;
 use crate::assets::mesh::Mesh;
 use crate::assets::texels;
 use crate::assets::HeadAssets;
+use crate::shading::depth_map::DepthMap;
 use crate::shading::occlusion::Occluders;
 use crate::shading::reference::{self, Filter, Texture, Wrap, V3};
 use crate::shading::{self, profile};
@@ -104,6 +105,9 @@ pub struct SurfaceTexels {
     pub position_mm: Vec<Vec3>,
     /// Unit, normal-mapped, in the mesh's (model) space.
     pub normal: Vec<Vec3>,
+    /// Unit, the vertex normals interpolated (no normal map): what the
+    /// real-time shadow's bias reads.
+    pub geometric_normal: Vec<Vec3>,
     /// A = 0.5 Cd + 0.4 Cs1 + 0.1 Cs2, linear.
     pub albedo: Vec<[f32; 3]>,
     /// Surface area the texel stands for, mm².
@@ -162,6 +166,7 @@ impl SurfaceTexels {
             t.texel.push(texel as u32);
             t.position_mm.push(s.position);
             t.normal.push(s.normal);
+            t.geometric_normal.push(s.geometric_normal);
             t.albedo.push(s.albedo);
             t.area_mm2.push(s.area_per_uv / (size as f32 * size as f32));
         }
@@ -220,6 +225,7 @@ fn rasterise(mesh: &Mesh, size: u32) -> (Vec<Option<Hit>>, usize, usize) {
 struct Sample {
     position: Vec3,
     normal: Vec3,
+    geometric_normal: Vec3,
     albedo: [f32; 3],
     /// The triangle's 3-D area over its UV area, mm² per unit of UV area.
     area_per_uv: f32,
@@ -287,6 +293,7 @@ fn sample(mesh: &Mesh, hit: &Hit, normal_map: &Texture, layers: &[Texture; 3]) -
     Sample {
         position,
         normal,
+        geometric_normal: n_geom,
         albedo,
         area_per_uv,
     }
@@ -352,6 +359,21 @@ pub fn shadow(
     });
 }
 
+/// Scales E by the light's visibility in its depth map, filtered as the
+/// real-time looks filter it (src/shading/depth_map.rs): the reference's
+/// other visibility, where the comparison scores the diffusion alone.
+pub fn shadow_mapped(texels: &SurfaceTexels, map: &DepthMap, e: &mut [[f32; 3]]) {
+    assert_eq!(e.len(), texels.len(), "one irradiance per sample");
+    for ((v, &x), &n) in e
+        .iter_mut()
+        .zip(&texels.position_mm)
+        .zip(&texels.geometric_normal)
+    {
+        let k = map.visibility(x, n);
+        *v = v.map(|c| c * k);
+    }
+}
+
 /// The reference diffusion D[E] per sample (module comment): the profile-
 /// weighted mean of `e` over every sample within [`profile::radius_mm`] in
 /// 3-D. Brute force, over a uniform grid of cells one radius wide so that
@@ -367,6 +389,8 @@ pub fn diffuse(texels: &SurfaceTexels, e: &[[f32; 3]]) -> Vec<[f32; 3]> {
 #[derive(Clone, Copy)]
 struct Source {
     p: Vec3,
+    /// The geometric normal: which way the surface the sample lies on faces.
+    n: Vec3,
     e: [f32; 3],
     q: [f32; 6],
     c: [[f32; 6]; 3],
@@ -399,6 +423,7 @@ fn diffuse_with_footprint(
             let vt = profile::VARIANCES_MM2.map(|v| v + s2);
             Source {
                 p: texels.position_mm[i],
+                n: texels.geometric_normal[i],
                 e: e[i],
                 q: vt.map(|v| (0.5 / v) as f32),
                 c: profile::WEIGHTS.map(|w| {
@@ -467,7 +492,7 @@ fn diffuse_with_footprint(
                             }
                         }
                         for x in &sources[lo..hi] {
-                            out[o] = gather(x.p, x.e, &sources, &near, r2_max);
+                            out[o] = gather(x, &sources, &near, r2_max);
                             o += 1;
                         }
                     }
@@ -488,6 +513,16 @@ fn pop<T>(queue: &Mutex<Vec<T>>) -> Option<T> {
     queue.lock().ok()?.pop()
 }
 
+/// A source whose surface faces more than 90 degrees away from the
+/// receiver's is on the other side of a gap or of a thin sheet (the two
+/// faces of an ear, closed lips, an eyelid over the eye): the profile is a
+/// semi-infinite medium's, which says nothing of light through a sheet
+/// (that is translucency's term), so such sources are left out. On one
+/// surface the normals turn that far only across a bend tighter than the
+/// profile's reach, where red's widest Gaussian (σ 2.7 mm) is already
+/// below e^-4 at 8 mm.
+const MIN_NORMAL_COSINE: f32 = 0.0;
+
 /// Runs of work per thread: enough that a thread with dense cells does not
 /// finish long after the others.
 const RUNS_PER_THREAD: usize = 16;
@@ -496,20 +531,15 @@ const RUNS_PER_THREAD: usize = 16;
 /// weight, a hundred million times below what f32 sums of E resolve.
 const EXP_CUTOFF: f32 = 30.0;
 
-/// D[E] at one receiver from the sources in `near` (ranges of `sources`).
-fn gather(
-    x: Vec3,
-    e_x: [f32; 3],
-    sources: &[Source],
-    near: &[(usize, usize)],
-    r2_max: f32,
-) -> [f32; 3] {
+/// D[E] at one receiver (itself among `sources`) from the sources in
+/// `near` (ranges of `sources`).
+fn gather(x: &Source, sources: &[Source], near: &[(usize, usize)], r2_max: f32) -> [f32; 3] {
     let mut num = [0.0f64; 3];
     let mut den = [0.0f64; 3];
     for &(lo, hi) in near {
         for y in &sources[lo..hi] {
-            let r2 = (y.p - x).length_squared();
-            if r2 > r2_max {
+            let r2 = (y.p - x.p).length_squared();
+            if r2 > r2_max || x.n.dot(y.n) < MIN_NORMAL_COSINE {
                 continue;
             }
             // Widest Gaussian first; once one has fallen below e^-30 of
@@ -537,7 +567,7 @@ fn gather(
         if den[c] > 0.0 {
             (num[c] / den[c]) as f32
         } else {
-            e_x[c]
+            x.e[c]
         }
     })
 }
@@ -811,6 +841,40 @@ mod tests {
         }
         eprintln!("seam against mirror: worst {worst}");
         assert!(worst < SEAM_TOLERANCE, "{worst}");
+    }
+
+    #[test]
+    fn light_does_not_diffuse_through_a_thin_sheet_to_its_other_face() {
+        // An ear in miniature: a 20 x 20 mm sheet's lit front (+Z) and its
+        // unlit back 2 mm behind (-Z). By straight-line distance alone the
+        // back would take red from the front (0.16 in red without the
+        // normal test); across a sheet that is translucency's light, not
+        // the surface profile's.
+        let front = flat_texels(&patch(20.0, 20.0, 8), 32);
+        let mut back = front.clone();
+        for (p, n) in back.position_mm.iter_mut().zip(&mut back.geometric_normal) {
+            *p -= Vec3::Z * 2.0;
+            *n = -*n;
+        }
+        let mut t = front.clone();
+        t.texel.extend(&back.texel);
+        t.position_mm.extend(&back.position_mm);
+        t.normal.extend(back.normal.iter().map(|n| -*n));
+        t.geometric_normal.extend(&back.geometric_normal);
+        t.albedo.extend(&back.albedo);
+        t.area_mm2.extend(&back.area_mm2);
+        let n = front.len();
+        let e: Vec<[f32; 3]> = (0..t.len())
+            .map(|i| [if i < n { 1.0 } else { 0.0 }; 3])
+            .collect();
+        let d = diffuse(&t, &e);
+        let through = d[n..].iter().flatten().fold(0.0f32, |a, &b| a.max(b));
+        let kept = d[..n].iter().flatten().fold(1.0f32, |a, &b| a.min(b));
+        assert_eq!(through, 0.0, "light reached the back face");
+        assert!(
+            kept > 1.0 - CONSTANT_TOLERANCE,
+            "the front lost light: {kept}"
+        );
     }
 
     #[test]

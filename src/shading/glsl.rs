@@ -759,6 +759,16 @@ pub fn all_programs(dialect: Dialect, k: &SkinConstants) -> Vec<(String, String,
     out
 }
 
+/// `const float NAME = value;` from a GLSL source: the tests that hold a
+/// Rust mirror of a shader constant to the shader's value.
+#[cfg(test)]
+pub fn float_constant(src: &str, name: &str) -> Option<f64> {
+    let start = src.find(&format!("const float {name} = "))?;
+    let rest = &src[start..];
+    let value = rest[rest.find('=')? + 1..rest.find(';')?].trim();
+    value.parse().ok()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -11,6 +11,7 @@ use glam::Vec3;
 use crate::assets::HeadAssets;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::light::Light;
+use crate::shading::depth_map::DepthMap;
 use crate::shading::diffusion::{self, SurfaceTexels};
 use crate::shading::occlusion::Occluders;
 use crate::shading::technique::{Look, Specular, Technique};
@@ -46,11 +47,54 @@ pub fn compared_technique() -> Technique {
     }
 }
 
-/// The shots, by name, in the order of the report: the reference first.
+/// How the reference decides where the light is hidden, in the order of
+/// each pose's maps. The share of the diffusion's effect is scored against
+/// the first: with the same shadow on both sides, what the comparison
+/// measures is the diffusion alone (a technique that diffused perfectly
+/// would score 100 %). The second scores the depth map's resolution,
+/// filter and bias as well, which no diffusion can make up for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Visibility {
+    /// The light's depth map and its 2 x 2 filter, mirrored on the CPU
+    /// (src/shading/depth_map.rs).
+    DepthMap,
+    /// A ray from each sample to the light, cast against the mesh
+    /// (src/shading/occlusion.rs).
+    RayCast,
+}
+
+impl Visibility {
+    pub const ALL: [Visibility; 2] = [Visibility::DepthMap, Visibility::RayCast];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Visibility::DepthMap => "depth map",
+            Visibility::RayCast => "ray cast",
+        }
+    }
+
+    /// The reference shot's name.
+    fn shot_name(self) -> String {
+        match self {
+            Visibility::DepthMap => REFERENCE.to_string(),
+            v => format!("{REFERENCE}, {}", v.name()),
+        }
+    }
+}
+
+/// The reference shots' name.
+const REFERENCE: &str = "reference";
+
+/// The shots, by name, in the order of the report: the references first,
+/// one per [`Visibility`].
 pub fn shots() -> Vec<(String, Shot)> {
     let t = compared_technique();
-    let mut out = vec![
-        ("reference".to_string(), Shot::Reference(t)),
+    let mut out: Vec<(String, Shot)> = Visibility::ALL
+        .iter()
+        .enumerate()
+        .map(|(k, v)| (v.shot_name(), Shot::Reference(t, k)))
+        .collect();
+    out.extend([
         (NO_DIFFUSION.to_string(), Shot::Local(t)),
         ("paper".to_string(), Shot::Look(Look::Paper, t)),
         ("corrected".to_string(), Shot::Look(Look::Corrected, t)),
@@ -58,7 +102,7 @@ pub fn shots() -> Vec<(String, Shot)> {
             "preintegrated".to_string(),
             Shot::Look(Look::PreIntegrated, t),
         ),
-    ];
+    ]);
     // Translucency is not in the reference: this row says how much light it
     // adds at these poses (lit from the front: little).
     let translucent = Technique {
@@ -108,10 +152,16 @@ fn light(l: [f32; 3]) -> Vec3 {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub pose: &'static str,
+    /// The reference's visibility ([`Visibility::name`]).
+    pub reference: &'static str,
     pub technique: String,
     pub rmse_lsb: f64,
     pub max_lsb: u8,
     pub over_2_lsb_percent: f64,
+    /// Pixels more than [`LARGE_ERROR_LSB`] off, and their part of the
+    /// squared error: how much of the RMSE a few pixels hold.
+    pub over_4_lsb_percent: f64,
+    pub squared_error_over_4_lsb_percent: f64,
     /// The share of the diffusion's effect the technique captures:
     /// 1 - RMSE(technique) / RMSE(no diffusion), as a percentage (the
     /// reference's own row, and a pose where no diffusion is exact, have
@@ -123,15 +173,19 @@ pub struct Row {
 /// divides by.
 pub const NO_DIFFUSION: &str = "none (local)";
 
-/// Fills in [`Row::share_percent`] for each pose from its no-diffusion row.
+/// Fills in [`Row::share_percent`] for each pose and reference from its
+/// no-diffusion row.
 fn fill_shares(rows: &mut [Row]) {
-    let none: Vec<(&'static str, f64)> = rows
+    let none: Vec<(&'static str, &'static str, f64)> = rows
         .iter()
         .filter(|r| r.technique == NO_DIFFUSION)
-        .map(|r| (r.pose, r.rmse_lsb))
+        .map(|r| (r.pose, r.reference, r.rmse_lsb))
         .collect();
     for r in rows.iter_mut() {
-        let base = none.iter().find(|(p, _)| *p == r.pose).map(|n| n.1);
+        let base = none
+            .iter()
+            .find(|(p, v, _)| *p == r.pose && *v == r.reference)
+            .map(|n| n.2);
         r.share_percent = base
             .filter(|&b| b > 0.0)
             .map(|b| 100.0 * (1.0 - r.rmse_lsb / b));
@@ -159,6 +213,9 @@ fn file_name(s: &str) -> String {
 /// The diffusion check's GPU request and what the report needs of it.
 pub struct Prepared {
     pub request: Request,
+    /// Per pose, the CPU's depth map (src/shading/depth_map.rs), to hold
+    /// against the GPU's.
+    pub depth_maps: Vec<Option<DepthMap>>,
     pub shot_names: Vec<String>,
     pub map_size: u32,
     pub reference_s: f64,
@@ -172,17 +229,39 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
     let texels = SurfaceTexels::new(head, size);
     let occluders = Occluders::new(&head.mesh);
     let intensity = compared_technique().light_intensity;
+    let depth_maps: Vec<Option<DepthMap>> = POSES
+        .iter()
+        .map(|(_, _, l)| DepthMap::new(&head.mesh, light(*l)))
+        .collect();
     let poses: Vec<Pose> = POSES
         .iter()
-        .map(|(_, c, l)| {
+        .zip(&depth_maps)
+        .map(|((_, c, l), depth_map)| {
             let light = light(*l);
-            let mut e = diffusion::irradiance(&texels, light, [intensity; 3]);
-            diffusion::shadow(&texels, &occluders, light, &mut e);
-            let d = diffusion::diffuse(&texels, &e);
+            let lit = diffusion::irradiance(&texels, light, [intensity; 3]);
+            let maps = Visibility::ALL
+                .iter()
+                .map(|v| {
+                    let mut e = lit.clone();
+                    match v {
+                        // No depth map (a light at or inside the head's
+                        // sphere): the real-time looks cast no shadow either.
+                        Visibility::DepthMap => {
+                            if let Some(map) = depth_map {
+                                diffusion::shadow_mapped(&texels, map, &mut e);
+                            }
+                        }
+                        Visibility::RayCast => {
+                            diffusion::shadow(&texels, &occluders, light, &mut e)
+                        }
+                    }
+                    diffusion::to_texture(&texels, &diffusion::diffuse(&texels, &e))
+                })
+                .collect();
             Pose {
                 camera: camera(*c),
                 light,
-                map: diffusion::to_texture(&texels, &d),
+                maps,
                 map_size: size,
             }
         })
@@ -197,6 +276,7 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
             height: h,
         },
         shot_names: shots.into_iter().map(|s| s.0).collect(),
+        depth_maps,
         map_size: size,
         reference_s: start.elapsed().as_secs_f64(),
     }
@@ -219,46 +299,66 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
             " (no float targets: sss ran as preintegrated)"
         }
     );
+    depth_map_agreement(p, outcome, out)?;
     let mut rows = Vec::new();
+    let references = Visibility::ALL.len();
     for ((pose, _, _), images) in POSES.iter().zip(&outcome.images) {
-        let reference = &images[0];
-        let mask = head_mask(reference);
         for (name, img) in p.shot_names.iter().zip(images) {
-            let stem = format!("diffusion_{pose}_{}", file_name(name));
             // The run's own out folder: a later run replaces its images.
             let shot = Picture::rgba(w, h, Rows::TopDown, img);
-            png::write(&out.join(format!("{stem}.png")), &shot, Existing::Replace)?;
-            if name == "reference" {
-                continue;
+            let path = out.join(format!("diffusion_{pose}_{}.png", file_name(name)));
+            png::write(&path, &shot, Existing::Replace)?;
+        }
+        for (v, reference) in Visibility::ALL.iter().zip(images) {
+            let mask = head_mask(reference);
+            let shots = p.shot_names.iter().zip(images).skip(references);
+            for (name, img) in shots {
+                let diff = Diff::of(reference, img, 4, Some(&mask));
+                let err: Vec<f64> = diff.worst.iter().map(|&e| e as f64).collect();
+                let heat = heat_map(w, h, &err, &mask);
+                let heat = Picture::rgba(w, h, Rows::TopDown, &heat);
+                let against = match v {
+                    Visibility::DepthMap => String::new(),
+                    v => format!("{}_", file_name(v.name())),
+                };
+                let path = out.join(format!(
+                    "heat_diffusion_{pose}_{against}{}.png",
+                    file_name(name)
+                ));
+                png::write(&path, &heat, Existing::Replace)?;
+                rows.push(Row {
+                    pose,
+                    reference: v.name(),
+                    technique: name.clone(),
+                    rmse_lsb: diff.rmse(),
+                    max_lsb: diff.max,
+                    over_2_lsb_percent: 100.0 * diff.share_over(2),
+                    over_4_lsb_percent: 100.0 * diff.share_over(LARGE_ERROR_LSB),
+                    squared_error_over_4_lsb_percent: 100.0
+                        * squared_error_share(reference, img, &diff.worst, LARGE_ERROR_LSB),
+                    share_percent: None,
+                });
             }
-            let diff = Diff::of(reference, img, 4, Some(&mask));
-            let err: Vec<f64> = diff.worst.iter().map(|&e| e as f64).collect();
-            let heat = heat_map(w, h, &err, &mask);
-            let heat = Picture::rgba(w, h, Rows::TopDown, &heat);
-            png::write(
-                &out.join(format!("heat_{stem}.png")),
-                &heat,
-                Existing::Replace,
-            )?;
-            rows.push(Row {
-                pose,
-                technique: name.clone(),
-                rmse_lsb: diff.rmse(),
-                max_lsb: diff.max,
-                over_2_lsb_percent: 100.0 * diff.share_over(2),
-                share_percent: None,
-            });
         }
     }
     fill_shares(&mut rows);
-    let mut csv =
-        String::from("pose,technique,rmse_lsb,max_lsb,over_2_lsb_percent,share_percent\n");
+    let mut csv = String::from(
+        "pose,reference,technique,rmse_lsb,max_lsb,over_2_lsb_percent,over_4_lsb_percent,\
+         squared_error_over_4_lsb_percent,share_percent\n",
+    );
     for r in &rows {
         let share = r.share_percent.map_or(String::new(), |s| format!("{s:.1}"));
         let _ = writeln!(
             csv,
-            "{},{},{:.3},{},{:.3},{share}",
-            r.pose, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
+            "{},{},{},{:.3},{},{:.3},{:.3},{:.1},{share}",
+            r.pose,
+            r.reference,
+            r.technique,
+            r.rmse_lsb,
+            r.max_lsb,
+            r.over_2_lsb_percent,
+            r.over_4_lsb_percent,
+            r.squared_error_over_4_lsb_percent
         );
     }
     std::fs::write(out.join("diffusion.csv"), csv)
@@ -267,11 +367,103 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
     Ok(rows)
 }
 
+/// A pixel this many LSB off in some channel is a large error.
+pub const LARGE_ERROR_LSB: u8 = 4;
+
+/// The part (0 to 1) of the squared error of RGBA8 `a` against `b` that the
+/// pixels whose `worst` channel is over `lsb` hold (0 with no error).
+fn squared_error_share(a: &[u8], b: &[u8], worst: &[u8], lsb: u8) -> f64 {
+    let (mut all, mut large) = (0.0, 0.0);
+    for ((pa, pb), &w) in a.chunks_exact(4).zip(b.chunks_exact(4)).zip(worst) {
+        let sq: f64 = (0..3).map(|c| (pa[c] as f64 - pb[c] as f64).powi(2)).sum();
+        all += sq;
+        if w > lsb {
+            large += sq;
+        }
+    }
+    if all > 0.0 {
+        large / all
+    } else {
+        0.0
+    }
+}
+
+/// A GPU depth-map distance this far (mm) from the CPU's counts as a
+/// disagreement: one binary16 step at 512-1024 mm, so two roundings of
+/// the same distance can differ by it.
+pub const DEPTH_MAP_STEP_MM: f32 = 0.5;
+
+/// How far the CPU's depth map is from the GPU's.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct MapAgreement {
+    pub texels: usize,
+    /// Texels where one has a surface and the other none.
+    pub coverage_differs: usize,
+    /// Texels where both have one, their distances more than
+    /// [`DEPTH_MAP_STEP_MM`] apart.
+    pub farther_than_a_step: usize,
+    /// The largest difference where both have a surface, mm.
+    pub max_mm: f32,
+}
+
+/// Compares two depth maps texel by texel (0: no surface).
+pub fn compare_depth_maps(cpu: &[f32], gpu: &[f32]) -> MapAgreement {
+    let mut a = MapAgreement {
+        texels: cpu.len().min(gpu.len()),
+        ..MapAgreement::default()
+    };
+    for (&c, &g) in cpu.iter().zip(gpu) {
+        match (c > 0.0, g > 0.0) {
+            (true, true) => {
+                let d = (c - g).abs();
+                a.max_mm = a.max_mm.max(d);
+                if d > DEPTH_MAP_STEP_MM {
+                    a.farther_than_a_step += 1;
+                }
+            }
+            (false, false) => {}
+            _ => a.coverage_differs += 1,
+        }
+    }
+    a
+}
+
+/// Prints and writes (`depth_map.csv`) how the reference's CPU depth map
+/// agrees with the one the GPU drew for the same light.
+fn depth_map_agreement(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<(), String> {
+    let mut csv = String::from("pose,texels,coverage_differs,farther_than_a_step,max_mm\n");
+    for (((pose, _, _), cpu), gpu) in POSES.iter().zip(&p.depth_maps).zip(&outcome.depth_maps) {
+        let (Some(cpu), Some(gpu)) = (cpu, gpu) else {
+            println!("depth map, {pose}: not drawn on one side; not compared");
+            continue;
+        };
+        let a = compare_depth_maps(cpu.first_mm(), gpu);
+        let percent = |n: usize| 100.0 * n as f64 / a.texels.max(1) as f64;
+        println!(
+            "depth map, {pose}: the CPU's against the GPU's over {} texels: coverage differs \
+             at {} ({:.3} %), distance by more than {DEPTH_MAP_STEP_MM} mm at {} ({:.3} %), \
+             at most {:.2} mm",
+            a.texels,
+            a.coverage_differs,
+            percent(a.coverage_differs),
+            a.farther_than_a_step,
+            percent(a.farther_than_a_step),
+            a.max_mm
+        );
+        let _ = writeln!(
+            csv,
+            "{pose},{},{},{},{:.3}",
+            a.texels, a.coverage_differs, a.farther_than_a_step, a.max_mm
+        );
+    }
+    std::fs::write(out.join("depth_map.csv"), csv).map_err(|e| format!("{}: {e}", out.display()))
+}
+
 /// The rows as a Markdown table.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| pose | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB | share of diffusion |\n\
-         |---|---|---|---|---|---|\n",
+        "| pose | reference's shadow | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB | share of diffusion |\n\
+         |---|---|---|---|---|---|---|\n",
     );
     for r in rows {
         let share = r
@@ -279,8 +471,8 @@ pub fn table(rows: &[Row]) -> String {
             .map_or("-".to_string(), |s| format!("{s:.0}%"));
         let _ = writeln!(
             s,
-            "| {} | {} | {:.2} | {} | {:.2}% | {share} |",
-            r.pose, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
+            "| {} | {} | {} | {:.2} | {} | {:.2}% | {share} |",
+            r.pose, r.reference, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
         );
     }
     s
@@ -291,9 +483,14 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_reference_comes_first_and_every_sss_count_is_shot() {
+    fn the_references_come_first_and_every_sss_count_is_shot() {
         let s = shots();
-        assert!(matches!(s[0].1, Shot::Reference(_)));
+        for (k, v) in Visibility::ALL.iter().enumerate() {
+            assert!(matches!(s[k].1, Shot::Reference(_, i) if i == k), "{v:?}");
+        }
+        assert_eq!(s[0].0, "reference");
+        assert_eq!(file_name(&s[1].0), "reference_ray_cast");
+        assert!(!matches!(s[Visibility::ALL.len()].1, Shot::Reference(..)));
         for n in crate::shading::technique::SSS_SAMPLE_COUNTS {
             assert!(s.iter().any(|(name, _)| *name == format!("sss {n}")));
         }
@@ -307,13 +504,37 @@ mod tests {
     }
 
     #[test]
-    fn the_share_is_one_minus_the_rmse_ratio_per_pose() {
+    fn the_large_errors_share_is_their_part_of_the_squared_error() {
+        let a = [0, 0, 0, 255, 0, 0, 0, 255, 0, 0, 0, 255];
+        let b = [6, 0, 0, 255, 1, 1, 0, 255, 0, 0, 0, 255];
+        let d = Diff::of(&a, &b, 4, None);
+        let share = squared_error_share(&a, &b, &d.worst, LARGE_ERROR_LSB);
+        assert_eq!(share, 36.0 / 38.0);
+        assert_eq!(squared_error_share(&a, &a, &[0; 3], LARGE_ERROR_LSB), 0.0);
+    }
+
+    #[test]
+    fn depth_maps_agree_where_coverage_matches_and_distances_are_a_step_apart() {
+        let cpu = [0.0, 300.0, 400.0, 500.0, 0.0];
+        let gpu = [0.0, 300.5, 401.0, 0.0, 250.0];
+        let a = compare_depth_maps(&cpu, &gpu);
+        assert_eq!(a.texels, 5);
+        assert_eq!(a.coverage_differs, 2);
+        assert_eq!(a.farther_than_a_step, 1);
+        assert_eq!(a.max_mm, 1.0);
+    }
+
+    #[test]
+    fn the_share_is_one_minus_the_rmse_ratio_per_pose_and_reference() {
         let row = |pose, technique: &str, rmse_lsb| Row {
             pose,
+            reference: "depth map",
             technique: technique.to_string(),
             rmse_lsb,
             max_lsb: 0,
             over_2_lsb_percent: 0.0,
+            over_4_lsb_percent: 0.0,
+            squared_error_over_4_lsb_percent: 0.0,
             share_percent: None,
         };
         let mut rows = vec![
@@ -321,10 +542,19 @@ mod tests {
             row("a", "sss 17", 0.5),
             row("b", NO_DIFFUSION, 0.0),
             row("b", "sss 17", 0.5),
+            Row {
+                reference: "ray cast",
+                ..row("a", NO_DIFFUSION, 1.0)
+            },
+            Row {
+                reference: "ray cast",
+                ..row("a", "sss 17", 0.5)
+            },
         ];
         fill_shares(&mut rows);
         assert_eq!(rows[0].share_percent, Some(0.0));
         assert_eq!(rows[1].share_percent, Some(75.0));
         assert_eq!(rows[3].share_percent, None);
+        assert_eq!(rows[5].share_percent, Some(50.0));
     }
 }

@@ -9,9 +9,10 @@ use miniquad::{gl, RawId, RenderingBackend, TextureFormat, TextureId, TexturePar
 
 use crate::assets::HeadAssets;
 use crate::gpu::frame::{Frame, HeadRenderer};
-use crate::gpu::gl::context;
+use crate::gpu::gl::{context, textures};
 use crate::gpu::programs::physical::Pass;
 use crate::scene::camera::OrbitCamera;
+use crate::scene::shadow::SHADOW_MAP_SIZE;
 use crate::shading::technique::{Look, Technique};
 use crate::shading::Terms;
 use crate::util::png;
@@ -24,17 +25,18 @@ pub enum Shot {
     /// The physical program without diffusion (`Pass::Local`).
     Local(Technique),
     /// The reference: the physical program with the pose's diffused
-    /// irradiance map.
-    Reference(Technique),
+    /// irradiance map `maps[k]`.
+    Reference(Technique, usize),
 }
 
 #[derive(Clone, Debug)]
 pub struct Pose {
     pub camera: OrbitCamera,
     pub light: Vec3,
-    /// The reference's D[E] for this light, `map_size`² texels, linear,
-    /// rows from v = 0.
-    pub map: Vec<[f32; 3]>,
+    /// The reference's D[E] for this light, one map per visibility
+    /// (src/tools/accuracy/diffusion.rs Visibility), `map_size`² texels,
+    /// linear, rows from v = 0.
+    pub maps: Vec<Vec<[f32; 3]>>,
     pub map_size: u32,
 }
 
@@ -54,6 +56,10 @@ pub struct Outcome {
     pub float_targets: bool,
     /// Per pose, per shot: RGBA8, rows top first.
     pub images: Vec<Vec<Vec<u8>>>,
+    /// Per pose, the light's depth map the shots were drawn with (red:
+    /// mm to the first surface), rows bottom first; None where none was
+    /// drawn (no float targets).
+    pub depth_maps: Vec<Option<Vec<f32>>>,
 }
 
 /// Draws every shot of every pose offscreen, in the current context (the
@@ -72,16 +78,26 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
     let depth = ctx.new_render_texture(params(TextureFormat::Depth));
     let pass = ctx.new_render_pass(color, Some(depth));
     let mut images = Vec::new();
+    let mut depth_maps = Vec::new();
     for pose in &req.poses {
-        let map = float_map(pose.map_size, &pose.map);
-        heads.set_irradiance_map(TextureId::from_raw_id(RawId::OpenGl(map)));
+        let maps: Vec<u32> = pose
+            .maps
+            .iter()
+            .map(|m| float_map(pose.map_size, m))
+            .collect();
         let mut per_shot = Vec::new();
         for shot in &req.shots {
-            let (look, technique, head_pass) = match *shot {
-                Shot::Look(l, t) => (l, t, None),
-                Shot::Local(t) => (Look::PreIntegrated, t, Some(Pass::Local)),
-                Shot::Reference(t) => (Look::PreIntegrated, t, Some(Pass::Texture)),
+            let (look, technique, head_pass, map) = match *shot {
+                Shot::Look(l, t) => (l, t, None, 0),
+                Shot::Local(t) => (Look::PreIntegrated, t, Some(Pass::Local), 0),
+                Shot::Reference(t, k) => (Look::PreIntegrated, t, Some(Pass::Texture), k),
             };
+            let Some(&map) = maps.get(map) else {
+                return Err(format!("diffusion: the pose has no reference map {map}"));
+            };
+            // The screen-space pass leaves its own irradiance bound: each
+            // shot binds the map it reads.
+            heads.set_irradiance_map(TextureId::from_raw_id(RawId::OpenGl(map)));
             let frame = Frame {
                 view_proj: pose.camera.view_proj(w as f32, h as f32),
                 eye: pose.camera.eye(),
@@ -92,16 +108,27 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
                 head_pass,
             };
             heads.draw(ctx, &frame, Some(pass), w as f32, h as f32, None);
-            // The screen-space pass leaves its own irradiance bound: put the
-            // reference map back for the next shot.
-            heads.set_irradiance_map(TextureId::from_raw_id(RawId::OpenGl(map)));
             let mut rgba = vec![0u8; (w * h * 4) as usize];
             ctx.texture_read_pixels(color, &mut rgba);
             // GL reads rows bottom first; the report works top first.
             per_shot.push(png::flip_rows(&rgba, (w * 4) as usize));
         }
-        // SAFETY: a texture name float_map created and nothing else holds.
-        unsafe { gl::glDeleteTextures(1, &map) };
+        // Every shot has the pose's light, so the map is the last drawn.
+        depth_maps.push(heads.depth_map_texture().and_then(|t| {
+            // SAFETY: only reads the GL name of a texture the renderer owns.
+            let raw = unsafe { ctx.texture_raw_id(t) };
+            // Irrefutable but where miniquad also has Metal.
+            #[allow(irrefutable_let_patterns)]
+            let RawId::OpenGl(id) = raw
+            else {
+                return None;
+            };
+            let n = SHADOW_MAP_SIZE as i32;
+            let texels = textures::read_float_texture(id, n, n);
+            Some(texels.iter().map(|t| t[0]).collect())
+        }));
+        // SAFETY: texture names float_map created and nothing else holds.
+        unsafe { gl::glDeleteTextures(maps.len() as i32, maps.as_ptr()) };
         images.push(per_shot);
     }
     ctx.delete_render_pass(pass);
@@ -110,6 +137,7 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
         gl_version: info.version,
         float_targets: heads.caps.float_targets,
         images,
+        depth_maps,
     })
 }
 
@@ -118,5 +146,5 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
 pub fn float_map(size: u32, map: &[[f32; 3]]) -> u32 {
     let data: Vec<[f32; 4]> = map.iter().map(|c| [c[0], c[1], c[2], 1.0]).collect();
     let n = size as i32;
-    crate::gpu::gl::textures::float_texture_filtered(n, n, &data, gl::GL_LINEAR)
+    textures::float_texture_filtered(n, n, &data, gl::GL_LINEAR)
 }

@@ -352,14 +352,6 @@ pub fn report(cases: &[Case], out: &Outcome, dir: &Path) -> Result<usize, String
 mod tests {
     use super::*;
 
-    /// `const float NAME = value;` from a GLSL source.
-    fn glsl_constant(src: &str, name: &str) -> Option<f64> {
-        let start = src.find(&format!("const float {name} = "))?;
-        let rest = &src[start..];
-        let value = rest[rest.find('=')? + 1..rest.find(';')?].trim();
-        value.parse().ok()
-    }
-
     #[test]
     fn the_constants_are_the_shaders() {
         let src = crate::shading::glsl::SKIN_PHYSICAL;
@@ -368,7 +360,11 @@ mod tests {
             ("EXP_UNDERFLOW", EXP_UNDERFLOW),
             ("DEPTH_MAP_BIAS_MM", DEPTH_MAP_BIAS_MM),
         ] {
-            assert_eq!(glsl_constant(src, name), Some(value), "{name}");
+            assert_eq!(
+                crate::shading::glsl::float_constant(src, name),
+                Some(value),
+                "{name}"
+            );
         }
     }
 

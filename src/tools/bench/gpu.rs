@@ -10,6 +10,7 @@ use miniquad::{
     TextureId, TextureParams,
 };
 
+use crate::assets::mesh::Mesh;
 use crate::assets::HeadAssets;
 use crate::gpu::frame::{Frame, HeadRenderer};
 use crate::gpu::gl::context::{self, GlInfo};
@@ -21,9 +22,9 @@ use crate::scene::light::Light;
 use crate::scene::path::{self, PATH_LIGHT_PERIOD_FRAMES};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
+use crate::shading::depth_map::DepthMap;
 use crate::shading::diffusion::{self, SurfaceTexels};
 use crate::shading::glsl;
-use crate::shading::occlusion::Occluders;
 use crate::shading::{self, Model, Terms};
 use crate::tools::bench::report::Samples;
 use crate::tools::bench::variants::{self, Draw, Pose, Variant};
@@ -78,10 +79,9 @@ pub struct BenchStage {
     /// from frame to frame, where in the shared one every other variant's
     /// light redraws them between its frames.
     held: Vec<(&'static str, HeadRenderer)>,
-    /// The surface samples of the diffusion reference and the head's
-    /// triangles that shadow them, when a variant draws a look beyond the
-    /// paper.
-    texels: Option<(SurfaceTexels, Occluders)>,
+    /// The surface samples of the diffusion reference and the head's mesh
+    /// that shadows them, when a variant draws a look beyond the paper.
+    texels: Option<(SurfaceTexels, Mesh)>,
     baselines: Vec<Pipeline>,
     timer: Option<GpuTimer>,
     clock: Clock,
@@ -125,7 +125,7 @@ impl BenchStage {
         let texels = any_frame.then(|| {
             (
                 SurfaceTexels::new(head, DIFFUSION_MAP_SIZE),
-                Occluders::new(&head.mesh),
+                head.mesh.clone(),
             )
         });
         let k = skin::constants();
@@ -332,10 +332,14 @@ impl BenchStage {
 
     /// The diffusion reference's D[E] at this pose, as a float texture.
     fn diffusion_map(&self, pose: Pose, frame: u64) -> Option<u32> {
-        let (texels, occluders) = self.texels.as_ref()?;
+        let (texels, mesh) = self.texels.as_ref()?;
         let (_, light) = self.pose(pose, frame);
         let mut e = diffusion::irradiance(texels, light.position(), [1.0; 3]);
-        diffusion::shadow(texels, occluders, light.position(), &mut e);
+        // Shadowed by the light's depth map as the looks are
+        // (src/shading/depth_map.rs), so the error is the diffusion's.
+        if let Some(map) = DepthMap::new(mesh, light.position()) {
+            diffusion::shadow_mapped(texels, &map, &mut e);
+        }
         let d = diffusion::diffuse(texels, &e);
         let map = diffusion::to_texture(texels, &d);
         Some(crate::tools::accuracy::diffusion_gpu::float_map(
