@@ -6,13 +6,15 @@
 // program (src/shading/glsl.rs probe_physical_sources); probe.vert draws it.
 //
 // Input, RGBA32F, read at texel centres (nearest, no mipmaps):
-//   u_in        x, y: the function's arguments; z, w unused
+//   u_in        x, y, z, w: the function's arguments
 // u_size: the target's size in pixels. u_function picks the function
 // (src/tools/accuracy/functions.rs Function):
 //   0  D_Beckmann(x, y) into r: N.H, roughness m
 //   1  transmittance(x) into rgb: x in mm
-//   2  transmittance(thickness_through(x, y)) into rgb: x the depth-map
-//      texel (mm to the first surface), y this point's distance to the light
+//   2  transmittance(thickness_through(first_surface_mm(x, 1, planes),
+//      y)) into rgb: x the depth-map texel (window depth), y this point's
+//      distance to the light, z and w the near and far planes (mm), on
+//      the light's axis
 // The output is linear (no encode), so a NaN or Inf shows. The functions
 // probed read no uniform of skin_physical.glsl, so those are left unset.
 
@@ -28,7 +30,8 @@ void main() {
     } else if (u_function < 1.5) {
         c = transmittance(x.x);
     } else {
-        c = transmittance(thickness_through(x.x, x.y));
+        vec4 planes = vec4(x.z * x.w, x.w - x.z, x.w, 0.0);
+        c = transmittance(thickness_through(first_surface_mm(x.x, 1.0, planes), x.y));
     }
     FRAG_COLOR = vec4(c, 1.0);
 }

@@ -40,8 +40,9 @@ uniform sampler2D u_noise;
 uniform sampler2D u_thickness;  // R: thickness, 1.0 = THICKNESS_MM_AT_ONE
 uniform sampler2D u_lut;        // Penner's table (src/shading/preintegrated.rs)
 uniform sampler2D u_irradiance; // blurred irradiance: screen or UV space
-uniform sampler2D u_depth_map;  // R: mm from the light to the first surface,
-                                // 0 where none (src/scene/shadow.rs)
+uniform sampler2D u_depth_map;  // the light's depth map: window depth of the
+                                // first surface, 1 where none
+                                // (src/scene/shadow.rs)
 uniform vec4 u_viewport;        // xy: 1 / the target's size in pixels
 uniform vec4 u_exposure;        // x: the factor on linear colour before the
                                 // display curve: 2^EV with HDR, else 1
@@ -51,6 +52,7 @@ uniform vec4 u_local;           // rgb: the share of D[E] that DIFFUSE_TEXTURE
                                 // diffusion map's texels (texture-space
                                 // diffusion); 0 for a complete map
 uniform mat4 u_light_view_proj; // the depth map's projection (src/scene/shadow.rs)
+uniform vec4 u_depth_range;     // its planes (skin_physical.glsl first_surface_mm)
 uniform vec3 u_light_pos;       // mm, as in skin.vert
 
 IN vec2 v_uv;
@@ -83,10 +85,11 @@ vec3 preintegrated(float NoL, float curvature) {
 }
 #endif
 
-// Where a point falls in the light's depth map (uv) and how far it is from
-// the light (z, mm), from its clip position there and that distance.
-vec3 in_depth_map(vec4 clip, float light_mm) {
-    return vec3(clip.xy / clip.w * 0.5 + 0.5, light_mm);
+// Where a point falls in the light's depth map (uv), how far it is from the
+// light (z, mm), and the mm of that distance per mm of the light's view
+// depth along its ray (w), from its clip position there and that distance.
+vec4 in_depth_map(vec4 clip, float light_mm) {
+    return vec4(clip.xy / clip.w * 0.5 + 0.5, light_mm, light_mm / clip.w);
 }
 
 // The tissue the light crossed to reach this point (p: in_depth_map), mm:
@@ -95,9 +98,10 @@ vec3 in_depth_map(vec4 clip, float light_mm) {
 // distance to the first surface the light meets on its way (Jimenez et al.
 // 2010, sec. 3; skin_physical.glsl thickness_through, which says what a
 // texel without a surface gives).
-float thickness_mm(vec3 p) {
+float thickness_mm(vec4 p) {
     if (depth_map_on()) {
-        return thickness_through(texture2D(u_depth_map, p.xy).r, p.z);
+        float first_mm = first_surface_mm(texture2D(u_depth_map, p.xy).r, p.w, u_depth_range);
+        return thickness_through(first_mm, p.z);
     }
     return texture2D(u_thickness, v_uv).r * THICKNESS_MM_AT_ONE;
 }
@@ -106,13 +110,14 @@ float thickness_mm(vec3 p) {
 // (Reeves, Salesin and Cook 1987, "Rendering Antialiased Shadows with Depth
 // Maps") of the light's depth map over the 2 x 2 texels around it, each lit
 // where its first surface is not nearer the light than this point, less the
-// bias (skin_physical.glsl shadow_bias_mm), blended bilinearly.
-float light_visibility(float NgoL, vec3 p) {
+// bias (skin_physical.glsl shadow_bias_mm), blended bilinearly. The point
+// is turned into a window depth once, so the texels are compared as stored.
+float light_visibility(float NgoL, vec4 p) {
     if (!shadows_on() || NgoL <= 0.0) {
         // Facing away the surface shades itself; the lobes are 0 there.
         return 1.0;
     }
-    float z = p.z - shadow_bias_mm(NgoL);
+    float z = depth_of(p.z - shadow_bias_mm(NgoL), p.w, u_depth_range);
     vec2 texel = p.xy * DEPTH_MAP_SIZE - 0.5;
     vec2 base = floor(texel);
     vec2 f = texel - base;
@@ -138,7 +143,7 @@ void main() {
     vec3 Ng = texture2D(u_geometry_face, v_uv).xyz;
     vec3 L = normalize_or(u_light_pos - P.xyz, N);
     vec4 clip = u_light_view_proj * vec4(P.xyz, 1.0);
-    vec3 p = in_depth_map(clip, distance(u_light_pos, P.xyz));
+    vec4 p = in_depth_map(clip, distance(u_light_pos, P.xyz));
     float visible = light_visibility(dot(Ng, L), p);
     FRAG_COLOR = vec4(u_terms.y * visible * skin_irradiance(dot(N, L)), 1.0);
 }
@@ -159,7 +164,7 @@ void main() {
     // exact; the interpolated distance is off by under 0.002 mm across a
     // 2 mm triangle 400 mm from the light (h^2 / 8r), against a 1 mm bias.
     // Per pixel the projection cost about 1.4 ms a frame on llvmpipe.
-    vec3 p = in_depth_map(v_light_clip, v_light_mm);
+    vec4 p = in_depth_map(v_light_clip, v_light_mm);
     float visible = light_visibility(NgoL, p);
 
 #if defined(PASS_IRRADIANCE)

@@ -50,27 +50,47 @@ const float KELEMEN_RHO_S = 0.18;
 const float TRANSLUCENCY_WRAP = 0.3;
 // With the light's depth map: the range of -N.L over which the term fades
 // in past the terminator, and the depth difference (mm) below which tissue
-// counts as none (the fp16 distances step 0.25-0.5 mm at 300-600 mm; an
-// ear is 2-5 mm thick, so a larger bias would turn its red white).
+// counts as none (a surface read at a slant in its own texel, 0.5-1 mm
+// wide, can seem up to that much behind itself; an ear is 2-5 mm thick, so
+// a larger bias would turn its red white).
 const vec2 DEPTH_MAP_FADE = vec2(0.25, 0.6);
 const float DEPTH_MAP_BIAS_MM = 0.5;
 // The thickness where the light met no surface: far past what transmits.
 const float NO_TISSUE_MM = 1.0e4;
 
+// The light's depth map holds window depths: a 16-bit depth target cleared
+// to the far plane, 1 (src/gpu/frame.rs DEPTH_MAP_CLEAR). `range` is its
+// planes (src/scene/shadow.rs LightView::depth_range): x near * far, y far -
+// near, z far, mm. Along a ray from the light, distance runs mm_per_view mm
+// per mm of the light's view depth (the point's distance over its clip w).
+
+// The distance, mm, from the light to the first surface at a texel of
+// window depth `depth`: the perspective's z / w inverted, times the ray's
+// slant; 0 where the light met no surface.
+float first_surface_mm(float depth, float mm_per_view, vec4 range) {
+    return depth < 1.0 ? mm_per_view * range.x / (range.z - depth * range.y) : 0.0;
+}
+
+// The window depth of a point z_mm from the light on the same ray: the
+// inverse, so that the shadow test compares its texels as they are stored.
+float depth_of(float z_mm, float mm_per_view, vec4 range) {
+    return (range.z - range.x * mm_per_view / z_mm) / range.y;
+}
+
 // The tissue the light crossed, mm, from one texel of its depth map
 // (Jimenez et al. 2010, sec. 3): z_mm, this point's distance to the light,
-// less first_mm, the texel's distance to the first surface the light meets,
-// less DEPTH_MAP_BIAS_MM. A texel where the light met no surface holds the
-// clear value 0 (src/gpu/frame.rs DEPTH_MAP_EMPTY) and transmits nothing.
+// less first_mm, the distance to the first surface the light meets
+// (first_surface_mm), less DEPTH_MAP_BIAS_MM. Where the light met no
+// surface (first_mm 0) it transmits nothing.
 float thickness_through(float first_mm, float z_mm) {
     return first_mm > 0.0 ? max(z_mm - first_mm - DEPTH_MAP_BIAS_MM, 0.0) : NO_TISSUE_MM;
 }
 
 // The shadow test's bias, mm, so that the head does not shadow itself in
-// acne: the fp16 distances step 0.25-0.5 mm at 300-600 mm and a depth-map
-// texel spans about 0.5-1 mm (DEPTH_MAP_SIZE over the head's bounding
-// sphere), so a surface lit at N.L (NgoL, geometric) can read up to a texel
-// times tan(angle) nearer than itself. The slope term is capped where the
+// acne: a depth-map texel spans about 0.5-1 mm (DEPTH_MAP_SIZE over the
+// head's bounding sphere), so a surface lit at N.L (NgoL, geometric) can
+// read up to a texel times tan(angle) nearer than itself, and the smooth
+// normal can face the light where the polygons do not. The slope term is capped where the
 // light grazes, so that a real occluder close behind still shadows.
 const float SHADOW_BIAS_MM = 1.0;
 const float SHADOW_SLOPE_MM = 1.0;
@@ -81,10 +101,12 @@ float shadow_bias_mm(float NgoL) {
     return SHADOW_BIAS_MM + SHADOW_SLOPE_MM * min(tan_angle, SHADOW_SLOPE_MAX);
 }
 
-// One texel of the percentage-closer test: lit where the light met no
-// surface (first = 0) or where the first surface is not nearer than z.
-float lit(float first, float z) {
-    return (first <= 0.0 || z <= first) ? 1.0 : 0.0;
+// One texel of the percentage-closer test, in window depths: lit where the
+// first surface is not nearer than the point. A texel the light crossed
+// without meeting a surface holds the far plane, which no point of the
+// head is behind, so it is lit.
+float lit(float first_depth, float z_depth) {
+    return z_depth <= first_depth ? 1.0 : 0.0;
 }
 
 // The irradiance that enters the skin: Lambert through Schlick's
@@ -158,8 +180,8 @@ vec3 transmittance(float d) {
 // normal against L, negative where the light is behind the surface.
 //   depth_map  false for a thickness map: the light wraps TRANSLUCENCY_WRAP
 //         past the terminator. true for the light's depth map: there a surface
-//         the light grazes is the first surface, and the map's texels and
-//         fp16 distances leave its thickness as noise of a few mm, which
+//         the light grazes is the first surface, and the map's 0.5-1 mm
+//         texels leave its thickness there as noise of a few mm, which
 //         showed as bright streaks along the terminator; so no wrap, and
 //         the term fades in over DEPTH_MAP_FADE of -N.L (by eye on the Lee
 //         Perry-Smith scan: streaks gone, back-lit ears still lit).

@@ -197,10 +197,10 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
     reference_depth_map_is_the_gpus(out);
 }
 
-/// The reference's depth map (src/shading/depth_map.rs, on the CPU)
+/// The reference's depth map (src/shading/occlusion/depth_map.rs, on the CPU)
 /// against the one the GPU drew for the same light (depth_map.csv).
 /// Measured on llvmpipe: coverage the same at every one of the 512²
-/// texels, distances at most 0.25 / 0.50 mm apart (one binary16 step),
+/// texels, depths at most 0.008 / 0.010 mm apart (one 16-bit step),
 /// at both poses. A texel or two of coverage may go either way where a
 /// texel centre lies on an edge of the silhouette.
 fn reference_depth_map_is_the_gpus(out: &Path) {
@@ -212,8 +212,9 @@ fn reference_depth_map_is_the_gpus(out: &Path) {
         let n = |i: usize| f[i].parse::<f64>().unwrap();
         assert_eq!(n(1), 512.0 * 512.0, "{l}");
         assert!(n(2) <= 8.0, "coverage differs: {l}");
-        assert_eq!(n(3), 0.0, "distances more than a step apart: {l}");
-        assert!(n(4) <= 0.5, "{l}");
+        assert_eq!(n(3), 0.0, "depths more than a step apart: {l}");
+        // Two 16-bit steps at 600 mm.
+        assert!(n(4) <= 0.02, "{l}");
     }
 }
 

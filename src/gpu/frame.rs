@@ -40,7 +40,7 @@ use crate::gpu::programs::physical::{self, Pass, Physical};
 use crate::gpu::programs::post::{Axis, Curve, Post, Targets};
 use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::texture_space::{self, TextureSpace};
-use crate::scene::shadow::{self, SHADOW_MAP_SIZE};
+use crate::scene::shadow::{self, LightView, SHADOW_MAP_SIZE};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
 use crate::shading::bake::PAPER_GAMMA;
@@ -74,17 +74,18 @@ pub struct Frame {
 struct DepthMap {
     pipeline: Pipeline,
     pass: RenderPass,
-    /// The colour target the shaders read (u_depth_map).
+    /// The depth target the shaders read (u_depth_map).
     texture: TextureId,
     /// The light position and view it was last drawn from: the head does
     /// not move, so while the light holds still the map is kept.
     drawn: Option<(Vec3, Mat4)>,
 }
 
-/// Where the depth map has no surface: 0, which no distance from the light
-/// to the head can be (the light stays outside its bounding sphere); the
-/// shaders read it as "nothing there": lit, and no tissue to pass.
-pub const DEPTH_MAP_EMPTY: f32 = 0.0;
+/// The depth map's clear value: the far plane, which no surface of the head
+/// reaches (the planes touch its bounding sphere, src/scene/shadow.rs); the
+/// shaders read it as "nothing there": lit, and no tissue to pass
+/// (skin_physical.glsl first_surface_mm).
+pub const DEPTH_MAP_CLEAR: f32 = 1.0;
 
 pub struct HeadRenderer {
     pub skin: Skin,
@@ -102,7 +103,9 @@ pub struct HeadRenderer {
 
 impl HeadRenderer {
     /// Builds the app's pipelines. WebGL1 and GL 2 have no RGBA16F: no
-    /// such texture is made there, and the looks that need one fall back.
+    /// such texture is made there, and the looks that need one fall back
+    /// (the depth map too, so that a look has its shadows everywhere it
+    /// has its diffusion, or nowhere).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         gl: &GlInfo,
@@ -144,15 +147,16 @@ impl HeadRenderer {
                 mipmap_filter: MipmapFilterMode::None,
                 ..Default::default()
             };
-            // Nearest: a distance blended across a silhouette is no
-            // distance at all.
-            let color = ctx.new_render_texture(params(TextureFormat::RGBA16F, FilterMode::Nearest));
+            // Depth only, 16 bits: no colour to clear, shade or write, and
+            // a fetch the head pass reads faster than a float colour's.
+            // Nearest: a depth blended across a silhouette is no depth at
+            // all.
             let depth = ctx.new_render_texture(params(TextureFormat::Depth, FilterMode::Nearest));
-            physical.set_depth_map(color);
+            physical.set_depth_map(depth);
             Some(DepthMap {
                 pipeline,
-                pass: ctx.new_render_pass(color, Some(depth)),
-                texture: color,
+                pass: ctx.new_render_pass_mrt(&[], None, Some(depth)),
+                texture: depth,
                 drawn: None,
             })
         } else {
@@ -186,7 +190,7 @@ impl HeadRenderer {
     }
 
     /// The light's depth map as last drawn, if one was (the accuracy run
-    /// compares it with its CPU mirror, src/shading/depth_map.rs).
+    /// compares it with its CPU mirror, src/shading/occlusion/depth_map.rs).
     pub fn depth_map_texture(&self) -> Option<miniquad::TextureId> {
         let dm = self.depth_map.as_ref()?;
         dm.drawn.map(|_| dm.texture)
@@ -209,8 +213,8 @@ impl HeadRenderer {
         marker: Option<&Marker>,
     ) {
         let plan = self.plan(f, width, height);
-        if let Some(light_view_proj) = plan.light_view_proj {
-            self.depth_map_pass(ctx, &plan, f.light, light_view_proj);
+        if let Some(view) = plan.light_view {
+            self.depth_map_pass(ctx, &plan, f.light, view.view_proj);
         }
         if let (true, Some(ts)) = (plan.texture_space, &mut self.texture_space) {
             let drawn = texture_space::Drawn {
@@ -266,16 +270,16 @@ impl HeadRenderer {
             && !self.physical.has_thickness
             && self.depth_map.is_some();
         let shadows = t.shadows.in_look(look) && self.depth_map.is_some();
-        let light_view_proj = (through_depth || shadows)
-            .then(|| shadow::light_view_proj(f.light, self.sphere))
+        let light_view = (through_depth || shadows)
+            .then(|| shadow::light_view(f.light, self.sphere))
             .flatten();
         let size = (width.max(1.0) as u32, height.max(1.0) as u32);
         let features = Features {
             translucency: t.translucency
-                && (self.physical.has_thickness || (through_depth && light_view_proj.is_some())),
+                && (self.physical.has_thickness || (through_depth && light_view.is_some())),
             kelemen: t.specular == Specular::Kelemen,
-            depth_map: through_depth && light_view_proj.is_some(),
-            shadows: shadows && light_view_proj.is_some(),
+            depth_map: through_depth && light_view.is_some(),
+            shadows: shadows && light_view.is_some(),
         };
         let texture_space = diffusion == Diffusion::TextureSpace && f.head_pass.is_none();
         let m = PAPER_MATERIAL;
@@ -293,7 +297,8 @@ impl HeadRenderer {
             } else {
                 [0.0; 4]
             },
-            u_light_view_proj: light_view_proj.unwrap_or(Mat4::IDENTITY),
+            u_light_view_proj: light_view.map_or(Mat4::IDENTITY, |v| v.view_proj),
+            u_depth_range: light_view.map_or([0.0; 4], |v| v.depth_range()),
         };
         let sss = diffusion == Diffusion::ScreenSpace && f.head_pass.is_none();
         let head_pass = f.head_pass.or(match diffusion {
@@ -313,7 +318,7 @@ impl HeadRenderer {
             texture_space,
             skin,
             physical,
-            light_view_proj,
+            light_view,
             size,
             aspect: width / height.max(1.0),
             sss,
@@ -345,8 +350,12 @@ impl HeadRenderer {
             return;
         }
         dm.drawn = Some((light, light_view_proj));
-        let c = DEPTH_MAP_EMPTY;
-        ctx.begin_pass(Some(dm.pass), PassAction::clear_color(c, c, c, 1.0));
+        let clear = PassAction::Clear {
+            color: None,
+            depth: Some(DEPTH_MAP_CLEAR),
+            stencil: None,
+        };
+        ctx.begin_pass(Some(dm.pass), clear);
         if let Some((bindings, count)) = self.skin.geometry(false) {
             let from_light = skin::Uniforms {
                 vertex: skin::VertexUniforms {
@@ -462,7 +471,7 @@ struct Plan {
     skin: skin::Uniforms,
     physical: physical::Uniforms,
     /// The light's view, where this frame draws its depth map.
-    light_view_proj: Option<Mat4>,
+    light_view: Option<LightView>,
     /// The target's size in pixels, and width over height.
     size: (u32, u32),
     aspect: f32,

@@ -49,7 +49,7 @@ use crate::assets::import::images::Image;
 use crate::assets::mesh::Mesh;
 use crate::assets::texels;
 use crate::assets::HeadAssets;
-use crate::shading::depth_map::DepthMap;
+use crate::shading::occlusion::DepthMap;
 use crate::shading::occlusion::Occluders;
 use crate::shading::reference::{self, Filter, Texture, Wrap, V3};
 use crate::shading::{self, profile};
@@ -332,7 +332,7 @@ pub fn irradiance(
 }
 
 /// Zeroes E where the light is hidden: a ray from the sample toward the
-/// light crosses the head (src/shading/occlusion.rs; docs/DIFFUSION.md,
+/// light crosses the head (src/shading/occlusion/ray_cast.rs; docs/DIFFUSION.md,
 /// "Visibility"). The point light casts hard shadows; diffusion softens
 /// their edges. Both cores.
 pub fn shadow(
@@ -360,7 +360,7 @@ pub fn shadow(
 }
 
 /// Scales E by the light's visibility in its depth map, filtered as the
-/// real-time looks filter it (src/shading/depth_map.rs): the reference's
+/// real-time looks filter it (src/shading/occlusion/depth_map.rs): the reference's
 /// other visibility, where the comparison scores the diffusion alone.
 pub fn shadow_mapped(texels: &SurfaceTexels, map: &DepthMap, e: &mut [[f32; 3]]) {
     assert_eq!(e.len(), texels.len(), "one irradiance per sample");

@@ -9,7 +9,6 @@
 //! values. Uses util, scene and assets (the head the references shade).
 
 pub mod bake;
-pub mod depth_map;
 pub mod diffusion;
 pub mod glsl;
 pub mod occlusion;

@@ -5,7 +5,7 @@
 //! (src/tools/face_fit) asks it for every canonical-face vertex at every
 //! ICP step: about 60,000 triangles and 470 queries, a few hundred times.
 //! [`Bvh::any`] walks the same tree for other queries: the diffusion
-//! reference's shadow rays (src/shading/occlusion.rs).
+//! reference's shadow rays (src/shading/occlusion/ray_cast.rs).
 
 use glam::Vec3;
 

@@ -178,6 +178,42 @@ pub fn read_float_texture(texture: u32, w: i32, h: i32) -> Vec<[f32; 4]> {
     out
 }
 
+/// Reads a depth texture (`texture`, w x h) back as window depths in [0, 1],
+/// rows bottom first, through a framebuffer of its own (desktop GL: GLES
+/// cannot read depth back). The framebuffer binding is restored.
+pub fn read_depth_texture(texture: u32, w: i32, h: i32) -> Vec<f32> {
+    let mut out = vec![0.0f32; (w * h) as usize];
+    // SAFETY: a new framebuffer name with the texture as its depth
+    // attachment; glReadPixels writes exactly w*h floats into `out`; the
+    // framebuffer is deleted and the previous binding restored.
+    unsafe {
+        let (mut prev, mut fbo) = (0, 0);
+        gl::glGetIntegerv(gl::GL_FRAMEBUFFER_BINDING, &mut prev);
+        gl::glGenFramebuffers(1, &mut fbo);
+        gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, fbo);
+        gl::glFramebufferTexture2D(
+            gl::GL_FRAMEBUFFER,
+            gl::GL_DEPTH_ATTACHMENT,
+            gl::GL_TEXTURE_2D,
+            texture,
+            0,
+        );
+        gl::glPixelStorei(GL_PACK_ALIGNMENT, 4);
+        gl::glReadPixels(
+            0,
+            0,
+            w,
+            h,
+            gl::GL_DEPTH_COMPONENT,
+            gl::GL_FLOAT,
+            out.as_mut_ptr() as *mut _,
+        );
+        gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, prev as u32);
+        gl::glDeleteFramebuffers(1, &fbo);
+    }
+    out
+}
+
 /// Not exported by miniquad::gl.
 const GL_PACK_ALIGNMENT: u32 = 0x0D05;
 

@@ -74,6 +74,7 @@ uniform_block! {
         u_exposure: [f32; 4] = Float4,
         u_local: [f32; 4] = Float4,
         u_light_view_proj: Mat4 = Mat4,
+        u_depth_range: [f32; 4] = Float4,
     }
 }
 

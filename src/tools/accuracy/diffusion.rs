@@ -11,8 +11,9 @@ use glam::Vec3;
 use crate::assets::HeadAssets;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::light::Light;
-use crate::shading::depth_map::DepthMap;
+use crate::scene::shadow::LightView;
 use crate::shading::diffusion::{self, SurfaceTexels};
+use crate::shading::occlusion::DepthMap;
 use crate::shading::occlusion::Occluders;
 use crate::shading::technique::{Look, Specular, Technique};
 use crate::tools::accuracy::diffusion_gpu::{Outcome, Pose, Request, Shot};
@@ -56,10 +57,10 @@ pub fn compared_technique() -> Technique {
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Visibility {
     /// The light's depth map and its 2 x 2 filter, mirrored on the CPU
-    /// (src/shading/depth_map.rs).
+    /// (src/shading/occlusion/depth_map.rs).
     DepthMap,
     /// A ray from each sample to the light, cast against the mesh
-    /// (src/shading/occlusion.rs).
+    /// (src/shading/occlusion/ray_cast.rs).
     RayCast,
 }
 
@@ -213,7 +214,7 @@ fn file_name(s: &str) -> String {
 /// The diffusion check's GPU request and what the report needs of it.
 pub struct Prepared {
     pub request: Request,
-    /// Per pose, the CPU's depth map (src/shading/depth_map.rs), to hold
+    /// Per pose, the CPU's depth map (src/shading/occlusion/depth_map.rs), to hold
     /// against the GPU's.
     pub depth_maps: Vec<Option<DepthMap>>,
     pub shot_names: Vec<String>,
@@ -388,10 +389,9 @@ fn squared_error_share(a: &[u8], b: &[u8], worst: &[u8], lsb: u8) -> f64 {
     }
 }
 
-/// A GPU depth-map distance this far (mm) from the CPU's counts as a
-/// disagreement: one binary16 step at 512-1024 mm, so two roundings of
-/// the same distance can differ by it.
-pub const DEPTH_MAP_STEP_MM: f32 = 0.5;
+/// One step of the 16-bit depth target: two roundings of the same depth
+/// can differ by it.
+pub const DEPTH_MAP_STEP: f32 = 1.0 / 65535.0;
 
 /// How far the CPU's depth map is from the GPU's.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -399,25 +399,29 @@ pub struct MapAgreement {
     pub texels: usize,
     /// Texels where one has a surface and the other none.
     pub coverage_differs: usize,
-    /// Texels where both have one, their distances more than
-    /// [`DEPTH_MAP_STEP_MM`] apart.
+    /// Texels where both have one, their depths more than a
+    /// [`DEPTH_MAP_STEP`] apart.
     pub farther_than_a_step: usize,
-    /// The largest difference where both have a surface, mm.
+    /// The largest difference where both have a surface, in mm of the
+    /// light's view depth.
     pub max_mm: f32,
 }
 
-/// Compares two depth maps texel by texel (0: no surface).
-pub fn compare_depth_maps(cpu: &[f32], gpu: &[f32]) -> MapAgreement {
+/// Compares two depth maps of `view` texel by texel (window depths; 1:
+/// no surface).
+pub fn compare_depth_maps(cpu: &[f32], gpu: &[f32], view: &LightView) -> MapAgreement {
     let mut a = MapAgreement {
         texels: cpu.len().min(gpu.len()),
         ..MapAgreement::default()
     };
+    // Half a step of slack for the f32 sums that round to a step.
+    let apart = 1.5 * DEPTH_MAP_STEP;
     for (&c, &g) in cpu.iter().zip(gpu) {
-        match (c > 0.0, g > 0.0) {
+        match (c < 1.0, g < 1.0) {
             (true, true) => {
-                let d = (c - g).abs();
-                a.max_mm = a.max_mm.max(d);
-                if d > DEPTH_MAP_STEP_MM {
+                let mm = (view.view_depth_mm(c) - view.view_depth_mm(g)).abs();
+                a.max_mm = a.max_mm.max(mm);
+                if (c - g).abs() > apart {
                     a.farther_than_a_step += 1;
                 }
             }
@@ -437,12 +441,12 @@ fn depth_map_agreement(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<()
             println!("depth map, {pose}: not drawn on one side; not compared");
             continue;
         };
-        let a = compare_depth_maps(cpu.first_mm(), gpu);
+        let a = compare_depth_maps(cpu.depth(), gpu, cpu.view());
         let percent = |n: usize| 100.0 * n as f64 / a.texels.max(1) as f64;
         println!(
             "depth map, {pose}: the CPU's against the GPU's over {} texels: coverage differs \
-             at {} ({:.3} %), distance by more than {DEPTH_MAP_STEP_MM} mm at {} ({:.3} %), \
-             at most {:.2} mm",
+             at {} ({:.3} %), depth by more than a 16-bit step at {} ({:.3} %), \
+             at most {:.4} mm",
             a.texels,
             a.coverage_differs,
             percent(a.coverage_differs),
@@ -452,7 +456,7 @@ fn depth_map_agreement(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<()
         );
         let _ = writeln!(
             csv,
-            "{pose},{},{},{},{:.3}",
+            "{pose},{},{},{},{:.5}",
             a.texels, a.coverage_differs, a.farther_than_a_step, a.max_mm
         );
     }
@@ -514,14 +518,21 @@ mod tests {
     }
 
     #[test]
-    fn depth_maps_agree_where_coverage_matches_and_distances_are_a_step_apart() {
-        let cpu = [0.0, 300.0, 400.0, 500.0, 0.0];
-        let gpu = [0.0, 300.5, 401.0, 0.0, 250.0];
-        let a = compare_depth_maps(&cpu, &gpu);
+    fn depth_maps_agree_where_coverage_matches_and_depths_are_a_step_apart() {
+        let view = crate::scene::shadow::LightView {
+            view_proj: glam::Mat4::IDENTITY,
+            near_mm: 300.0,
+            far_mm: 600.0,
+        };
+        let s = DEPTH_MAP_STEP;
+        let cpu = [1.0, 0.5, 0.5, 0.5, 1.0];
+        let gpu = [1.0, 0.5 + s, 0.5 + 3.0 * s, 1.0, 0.25];
+        let a = compare_depth_maps(&cpu, &gpu, &view);
         assert_eq!(a.texels, 5);
         assert_eq!(a.coverage_differs, 2);
         assert_eq!(a.farther_than_a_step, 1);
-        assert_eq!(a.max_mm, 1.0);
+        let mm = view.view_depth_mm(0.5 + 3.0 * s) - view.view_depth_mm(0.5);
+        assert!((a.max_mm - mm).abs() < 1e-4, "{} {mm}", a.max_mm);
     }
 
     #[test]

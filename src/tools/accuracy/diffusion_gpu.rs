@@ -56,9 +56,9 @@ pub struct Outcome {
     pub float_targets: bool,
     /// Per pose, per shot: RGBA8, rows top first.
     pub images: Vec<Vec<Vec<u8>>>,
-    /// Per pose, the light's depth map the shots were drawn with (red:
-    /// mm to the first surface), rows bottom first; None where none was
-    /// drawn (no float targets).
+    /// Per pose, the light's depth map the shots were drawn with (window
+    /// depths), rows bottom first; None where none was drawn (no float
+    /// targets).
     pub depth_maps: Vec<Option<Vec<f32>>>,
 }
 
@@ -124,8 +124,7 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
                 return None;
             };
             let n = SHADOW_MAP_SIZE as i32;
-            let texels = textures::read_float_texture(id, n, n);
-            Some(texels.iter().map(|t| t[0]).collect())
+            Some(textures::read_depth_texture(id, n, n))
         }));
         // SAFETY: texture names float_map created and nothing else holds.
         unsafe { gl::glDeleteTextures(maps.len() as i32, maps.as_ptr()) };

@@ -2,14 +2,14 @@
 //! the physical shader"): D_Beckmann, transmittance and thickness_through
 //! of shaders/skin_physical.glsl on chosen inputs, each against what the
 //! CPU expects: the f64 maths, src/shading/profile.rs, and the depth map's
-//! clear value src/gpu/frame.rs DEPTH_MAP_EMPTY. The cases sit where the
+//! clear value src/gpu/frame.rs DEPTH_MAP_CLEAR. The cases sit where the
 //! maths breaks: underflow, denormals, no surface. Plain Rust; the drawing
 //! is src/tools/accuracy/functions_gpu.rs.
 
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::gpu::frame::DEPTH_MAP_EMPTY;
+use crate::gpu::frame::DEPTH_MAP_CLEAR;
 use crate::shading::profile;
 use crate::tools::accuracy::functions_gpu::{Job, Outcome, Request};
 
@@ -36,8 +36,11 @@ pub const BECKMANN_COSINES: [f64; 14] = [
 /// Gaussians, past the widest, and far past anything (NO_TISSUE_MM).
 pub const TRANSMITTANCE_DISTANCES_MM: [f64; 9] = [0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 1e4];
 /// A point's distance to the light, mm: a close light, the sample's orbit,
-/// and 60000, near the largest distance the map's fp16 texels hold.
-pub const LIGHT_DISTANCES_MM: [f64; 3] = [100.0, 400.0, 60000.0];
+/// and a far one.
+pub const LIGHT_DISTANCES_MM: [f64; 3] = [250.0, 400.0, 5000.0];
+/// The depth map's planes lie this far before and behind the point (mm),
+/// as they lie about the head's bounding sphere.
+pub const PLANES_FROM_POINT_MM: f64 = 100.0;
 /// The tissue behind a real depth-map texel, mm (an ear's thickness).
 pub const TISSUE_MM: f64 = 2.0;
 
@@ -148,7 +151,7 @@ pub struct Case {
     pub name: String,
     pub function: Function,
     /// The arguments as the data texture holds them.
-    pub input: [f32; 2],
+    pub input: [f32; 4],
     pub expect: Expect,
 }
 
@@ -171,7 +174,7 @@ pub fn cases() -> Vec<Case> {
     let mut out = Vec::new();
     for m in BECKMANN_ROUGHNESSES {
         for noh in BECKMANN_COSINES {
-            let input = [noh as f32, m as f32];
+            let input = [noh as f32, m as f32, 0.0, 0.0];
             let (x, y) = (input[0] as f64, input[1] as f64);
             let expect = if beckmann_is_zero(x, y) {
                 Expect::Zero
@@ -193,29 +196,37 @@ pub fn cases() -> Vec<Case> {
         out.push(Case {
             name: format!("{d} mm"),
             function: Function::Transmittance,
-            input: [d as f32, 0.0],
+            input: [d as f32, 0.0, 0.0, 0.0],
             expect: Expect::Absolute {
                 value: profile::transmittance(d as f32 as f64),
                 bound: TRANSMITTANCE_ABSOLUTE,
             },
         });
     }
+    let planes = |z: f64| [z - PLANES_FROM_POINT_MM, z + PLANES_FROM_POINT_MM];
     for z in LIGHT_DISTANCES_MM {
+        let [near, far] = planes(z);
         out.push(Case {
             name: format!("empty texel, point {z} mm from the light"),
             function: Function::ThicknessThrough,
-            input: [DEPTH_MAP_EMPTY, z as f32],
+            input: [DEPTH_MAP_CLEAR, z as f32, near as f32, far as f32],
             expect: Expect::AtMost {
                 bound: EMPTY_TEXEL_MAX,
             },
         });
     }
     for z in LIGHT_DISTANCES_MM {
-        let first = z as f32 - TISSUE_MM as f32 - DEPTH_MAP_BIAS_MM as f32;
+        let [near, far] = planes(z);
+        let first = z - TISSUE_MM - DEPTH_MAP_BIAS_MM;
         out.push(Case {
             name: format!("{TISSUE_MM} mm of tissue, point {z} mm from the light"),
             function: Function::ThicknessThrough,
-            input: [first, z as f32],
+            input: [
+                window_depth(first, near, far) as f32,
+                z as f32,
+                near as f32,
+                far as f32,
+            ],
             expect: Expect::Absolute {
                 value: profile::transmittance(TISSUE_MM),
                 bound: THROUGH_ABSOLUTE,
@@ -223,6 +234,12 @@ pub fn cases() -> Vec<Case> {
         });
     }
     out
+}
+
+/// The window depth of a view depth `z` between the planes, in f64: what
+/// the depth pass stores for a surface there (on the light's axis).
+pub fn window_depth(z: f64, near: f64, far: f64) -> f64 {
+    (far - near * far / z) / (far - near)
 }
 
 /// The GPU's passes: one per function, its cases' inputs in order.
@@ -379,7 +396,7 @@ mod tests {
         );
         // f32 rounding cannot move a case across the threshold.
         for case in c.iter().filter(|c| c.function == Function::Beckmann) {
-            let [x, m] = case.input.map(|v| v as f64);
+            let [x, m, _, _] = case.input.map(|v| v as f64);
             let t = x * x * (1.0 + EXP_UNDERFLOW * m * m);
             assert!(!(0.9..1.1).contains(&t), "{}: {t}", case.name);
         }
@@ -397,8 +414,11 @@ mod tests {
     #[test]
     fn a_real_texel_leaves_exactly_the_tissue() {
         for case in cases().iter().filter(|c| c.name.contains("of tissue")) {
-            let [first, z] = case.input;
-            assert_eq!(z - first - DEPTH_MAP_BIAS_MM as f32, TISSUE_MM as f32);
+            let [depth, z, near, far] = case.input.map(|v| v as f64);
+            // The inverse of window_depth, as first_surface_mm computes it.
+            let first = near * far / (far - depth * (far - near));
+            let tissue = z - first - DEPTH_MAP_BIAS_MM;
+            assert!((tissue - TISSUE_MM).abs() < 1e-3, "{}: {tissue}", case.name);
         }
         // The profile's red through 2 mm (docs/MODEL.md).
         assert!((profile::transmittance(2.0)[0] - 0.194).abs() < 1e-3);

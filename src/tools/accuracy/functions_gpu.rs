@@ -15,11 +15,11 @@ use crate::shading::glsl::{self, Dialect};
 use crate::tools::accuracy::functions::Function;
 use crate::tools::accuracy::gpu::{self, PROBE_WIDTH};
 
-/// One pass per job: `function` on each of `inputs` (x, y its arguments).
+/// One pass per job: `function` on each of `inputs` (x, y, z, w its arguments).
 #[derive(Clone, Debug)]
 pub struct Job {
     pub function: Function,
-    pub inputs: Vec<[f32; 2]>,
+    pub inputs: Vec<[f32; 4]>,
 }
 
 #[derive(Clone, Debug)]
@@ -75,7 +75,7 @@ pub fn work(
         }
         let w = n.min(PROBE_WIDTH);
         let h = n.div_ceil(w);
-        let mut data: Vec<[f32; 4]> = job.inputs.iter().map(|i| [i[0], i[1], 0.0, 0.0]).collect();
+        let mut data = job.inputs.clone();
         data.resize(w * h, [0.0; 4]);
         let raw = textures::float_texture(w as i32, h as i32, &data);
         let mut bindings = quad.clone();

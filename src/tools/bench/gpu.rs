@@ -22,9 +22,9 @@ use crate::scene::light::Light;
 use crate::scene::path::{self, PATH_LIGHT_PERIOD_FRAMES};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
-use crate::shading::depth_map::DepthMap;
 use crate::shading::diffusion::{self, SurfaceTexels};
 use crate::shading::glsl;
+use crate::shading::occlusion::DepthMap;
 use crate::shading::{self, Model, Terms};
 use crate::tools::bench::report::Samples;
 use crate::tools::bench::variants::{self, Draw, Pose, Variant};
@@ -336,7 +336,7 @@ impl BenchStage {
         let (_, light) = self.pose(pose, frame);
         let mut e = diffusion::irradiance(texels, light.position(), [1.0; 3]);
         // Shadowed by the light's depth map as the looks are
-        // (src/shading/depth_map.rs), so the error is the diffusion's.
+        // (src/shading/occlusion/depth_map.rs), so the error is the diffusion's.
         if let Some(map) = DepthMap::new(mesh, light.position()) {
             diffusion::shadow_mapped(texels, &map, &mut e);
         }

@@ -4,16 +4,15 @@
 //! light_visibility), for the brute-force reference's second kind of
 //! visibility (docs/DIFFUSION.md, "Visibility"). With the same visibility
 //! on both sides, what the comparison scores is the diffusion alone; with
-//! the ray cast (src/shading/occlusion.rs) it scores the depth map's
+//! the ray cast (ray_cast.rs) it scores the depth map's
 //! resolution, filter and bias too. No GL.
 
-use glam::{Mat4, Vec3, Vec4Swizzles};
+use glam::{Vec3, Vec4Swizzles};
 
 use crate::assets::mesh::Mesh;
 use crate::assets::texels;
-use crate::scene::shadow::{light_view_proj, SHADOW_MAP_SIZE};
+use crate::scene::shadow::{light_view, LightView, SHADOW_MAP_SIZE};
 use crate::scene::visibility;
-use crate::shading::reference::round_to_f16;
 
 /// skin_physical.glsl's shadow bias (shadow_bias_mm): a constant, and a
 /// slope term in tan(angle to the light) capped where the light grazes.
@@ -24,15 +23,18 @@ pub const SHADOW_SLOPE_MAX: f32 = 8.0;
 /// The smallest N.L the bias's slope takes (its clamp in the shader).
 const MIN_COSINE: f32 = 1e-3;
 
+/// The depth target's steps: 16-bit unsigned normalised.
+const DEPTH_STEPS: f32 = 65535.0;
+
 /// The light's view of one head from one light position.
 pub struct DepthMap {
     size: u32,
-    view_proj: Mat4,
+    view: LightView,
     light: Vec3,
-    /// Per texel, row 0 at the bottom (GL's window order), the distance in
-    /// mm from the light to the first surface facing it, rounded to binary16
-    /// as the RGBA16F target holds it; 0 where the light meets none.
-    first_mm: Vec<f32>,
+    /// Per texel, row 0 at the bottom (GL's window order), the window depth
+    /// of the first surface facing the light, in the target's 16-bit
+    /// steps; 1 (the far plane, the clear value) where it meets none.
+    depth: Vec<f32>,
 }
 
 impl DepthMap {
@@ -42,10 +44,11 @@ impl DepthMap {
     /// GPU draws no depth map either (the light inside or at the sphere).
     pub fn new(mesh: &Mesh, light: Vec3) -> Option<DepthMap> {
         let sphere = visibility::bounding_sphere(&mesh.positions);
-        let view_proj = light_view_proj(light, sphere)?;
+        let view = light_view(light, sphere)?;
+        let view_proj = view.view_proj;
         let size = SHADOW_MAP_SIZE;
         let s = size as f64;
-        let mut first_mm = vec![f32::INFINITY; (size * size) as usize];
+        let mut depth = vec![1.0f32; (size * size) as usize];
         for tri in mesh.indices.chunks_exact(3) {
             let p = [0, 1, 2].map(|c| mesh.positions[tri[c] as usize]);
             // Culled as the GPU culls back faces: in a perspective view a
@@ -71,37 +74,41 @@ impl DepthMap {
                 if c.bary.iter().any(|&b| b < 0.0) {
                     return;
                 }
-                // Perspective-correct, as the GPU interpolates v_world.
-                let b = [0, 1, 2].map(|k| c.bary[k] / clip[k].w as f64);
-                let sum = b[0] + b[1] + b[2];
-                let x = (p[0] * b[0] as f32 + p[1] * b[1] as f32 + p[2] * b[2] as f32) / sum as f32;
-                let d = round_to_f16(light.distance(x) as f64) as f32;
-                let slot = &mut first_mm[(c.y as u32 * size + c.x as u32) as usize];
+                // z / w is linear in window space, as the GPU interpolates
+                // depth; then rounded to the target's steps.
+                let z = (0..3)
+                    .map(|k| c.bary[k] * (clip[k].z / clip[k].w) as f64)
+                    .sum::<f64>();
+                let d = ((z * 0.5 + 0.5) as f32 * DEPTH_STEPS).round() / DEPTH_STEPS;
+                let slot = &mut depth[(c.y as u32 * size + c.x as u32) as usize];
                 *slot = slot.min(d);
             });
         }
-        for v in &mut first_mm {
-            if *v == f32::INFINITY {
-                *v = 0.0;
-            }
-        }
         Some(DepthMap {
             size,
-            view_proj,
+            view,
             light,
-            first_mm,
+            depth,
         })
     }
 
-    /// Per texel (rows bottom first), mm to the first surface; 0 where none.
-    pub fn first_mm(&self) -> &[f32] {
-        &self.first_mm
+    /// Per texel (rows bottom first), the window depth of the first
+    /// surface; 1 where none.
+    pub fn depth(&self) -> &[f32] {
+        &self.depth
+    }
+
+    /// The light's view it was drawn with.
+    pub fn view(&self) -> &LightView {
+        &self.view
     }
 
     /// How much of the light reaches `x` with geometric normal `n_geo`:
     /// skin_physical.frag's light_visibility, the 2 x 2 texels around the
     /// point, each lit where its first surface is not nearer than the point
-    /// less the bias, blended bilinearly; 1 facing away from the light.
+    /// less the bias (compared as window depths along the point's ray, as
+    /// the shader's depth_of does), blended bilinearly; 1 facing away from
+    /// the light.
     pub fn visibility(&self, x: Vec3, n_geo: Vec3) -> f32 {
         let to_light = self.light - x;
         let z_mm = to_light.length();
@@ -110,9 +117,13 @@ impl DepthMap {
         if n_go_l <= 0.0 {
             return 1.0;
         }
-        let clip = self.view_proj * x.extend(1.0);
+        let clip = self.view.view_proj * x.extend(1.0);
         let uv = clip.xy() / clip.w * 0.5 + 0.5;
-        let z = z_mm - shadow_bias_mm(n_go_l);
+        // mm of distance per mm of view depth along the point's ray.
+        let mm_per_view = z_mm / clip.w;
+        let z = self
+            .view
+            .window_depth((z_mm - shadow_bias_mm(n_go_l)) / mm_per_view);
         let texel = uv * self.size as f32 - 0.5;
         let base = texel.floor();
         let f = texel - base;
@@ -121,8 +132,8 @@ impl DepthMap {
             // Clamp to edge, as the texture's wrap.
             let i = (base.x as i64 + dx).clamp(0, last);
             let j = (base.y as i64 + dy).clamp(0, last);
-            let first = self.first_mm[(j * self.size as i64 + i) as usize];
-            if first <= 0.0 || z <= first {
+            let first = self.depth[(j * self.size as i64 + i) as usize];
+            if z <= first {
                 1.0
             } else {
                 0.0
@@ -192,19 +203,28 @@ mod tests {
     fn where_the_light_met_no_surface_is_lit_and_back_faces_cast_nothing() {
         let mesh = squares(&[(Vec3::new(0.0, 0.0, 50.0), 10.0)]);
         let map = DepthMap::new(&mesh, LIGHT).unwrap();
-        assert!(map.first_mm().contains(&0.0));
-        let covered: Vec<f32> = map
-            .first_mm()
-            .iter()
-            .copied()
-            .filter(|&d| d > 0.0)
-            .collect();
-        assert!(covered.iter().all(|&d| (350.0..=351.0).contains(&d)));
-        // Behind the square, but under no covered texel: lit.
-        assert_eq!(map.visibility(Vec3::new(0.0, 200.0, -300.0), Vec3::Z), 1.0);
+        assert!(map.depth().contains(&1.0));
+        // The square lies 350 mm down the light's axis: every covered
+        // texel holds that view depth, to the 16-bit steps.
+        let v = map.view();
+        let covered: Vec<f32> = map.depth().iter().copied().filter(|&d| d < 1.0).collect();
+        assert!(!covered.is_empty());
+        for d in covered {
+            let z = v.view_depth_mm(d);
+            assert!((z - 350.0).abs() < 0.01, "{z}");
+        }
+        // A point inside the head's sphere (all a shaded point can be)
+        // whose ray meets neither the occluder nor the half floor: lit.
+        let half_floor = squares(&[
+            (Vec3::new(-30.0, 0.0, 0.0), 20.0),
+            (Vec3::new(0.0, 0.0, 50.0), 10.0),
+        ]);
+        let open = DepthMap::new(&half_floor, LIGHT).unwrap();
+        assert_eq!(open.visibility(Vec3::new(20.0, 0.0, 10.0), Vec3::Z), 1.0);
+        assert_eq!(open.visibility(Vec3::new(-5.0, 0.0, 0.0), Vec3::Z), 0.0);
         // The same square seen from below faces away: culled, no shadow.
         let below = DepthMap::new(&mesh, -LIGHT).unwrap();
-        assert!(below.first_mm().iter().all(|&d| d == 0.0));
+        assert!(below.depth().iter().all(|&d| d == 1.0));
     }
 
     #[test]

@@ -1,11 +1,11 @@
-//! The brute-force reference's shadows (docs/DIFFUSION.md, "Visibility"):
-//! a ray from each surface sample toward the point light, cast against the
-//! head's own triangles on the CPU, through the mesh's bounding-volume
-//! hierarchy (src/assets/mesh/closest.rs, the face fit's too). The real-time
-//! looks shadow from the light's depth map instead
-//! (shaders/skin_physical.frag light_visibility); the reference casts rays
-//! so that the comparison also scores the depth map's resolution, filter and
-//! bias. No GL here.
+//! The brute-force reference's ray-cast shadows (docs/DIFFUSION.md,
+//! "Visibility"): a ray from each surface sample toward the point light,
+//! cast against the head's own triangles on the CPU, through the mesh's
+//! bounding-volume hierarchy (src/assets/mesh/closest.rs, the face fit's
+//! too). The real-time looks shadow from the light's depth map instead
+//! (shaders/skin_physical.frag light_visibility; mirrored in depth_map.rs);
+//! rays also score the depth map's resolution, filter and bias. No GL
+//! here.
 
 use glam::Vec3;
 
