@@ -31,7 +31,7 @@ OUT vec2 v_uv;
 OUT vec3 v_light_ts; // surface-to-light, tangent space, unnormalised
 OUT vec3 v_view_ts;  // surface-to-eye, tangent space, unnormalised
 OUT float v_curvature;
-OUT vec3 v_world;    // world position, mm: the light's depth map (shadow.frag)
+OUT vec3 v_world;    // world position, mm: texture-space diffusion's surface maps
 #ifdef LIGHT_SPACE
 uniform mat4 u_light_view_proj;
 OUT vec4 v_light_clip;

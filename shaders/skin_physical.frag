@@ -28,7 +28,7 @@
 //                     image between the head and the display)
 //
 // Inputs from skin.vert, tangent space: v_light_ts, v_view_ts (unnormalised);
-// v_curvature in 1/mm (src/assets/mesh/curvature.rs); v_world in mm;
+// v_curvature in 1/mm (src/assets/mesh/curvature.rs);
 // v_light_clip and v_light_mm, the point in the depth map's clip space and
 // its distance to the light (skin.vert LIGHT_SPACE). From post.vert
 // (PASS_UV_IRRADIANCE): v_uv alone.
@@ -64,7 +64,6 @@ uniform sampler2D u_geometry_face;     // the interpolated vertex normal
 IN vec3 v_light_ts;
 IN vec3 v_view_ts;
 IN float v_curvature;
-IN vec3 v_world;
 IN vec4 v_light_clip;
 IN float v_light_mm;
 #endif
