@@ -58,12 +58,11 @@ use crate::util::colour;
 /// The texture size the accuracy command bakes the reference at, texels:
 /// the default head's colour and normal maps are 1024², so E keeps their
 /// detail. For the default head on the 2-core development machine
-/// (release, `diffusion_timing` in the tests; docs/DIFFUSION.md): 564 873
-/// samples 0.58 mm apart, irradiance and diffusion 12.7 s of CPU, 13.7 s
-/// wall (up to 25 s while others build). 512 costs 1.0 s of CPU, but its
-/// 1.16 mm texels lose the sub-millimetre detail green and blue keep: it
-/// differs from 1024 by 0.0046 / 0.0086 / 0.0095 rms (R / G / B) where D
-/// averages 0.20. Cost grows as samples times neighbours, 16 times per
+/// (release, `diffusion_timing` in the tests; docs/DIFFUSION.md): 574 073
+/// samples 0.57 mm apart, irradiance and diffusion 8.7 s of CPU, 4.5 s
+/// wall. 512 costs 0.7 s of CPU, but its 1.13 mm texels lose the
+/// sub-millimetre detail green and blue keep: it differs from 1024 by
+/// 0.0049 / 0.0081 / 0.0090 rms (R / G / B) where D averages 0.20. Cost grows as samples times neighbours, 16 times per
 /// doubling, and with UV density: Lee Perry Smith's scan at 512 takes 5.5
 /// s of CPU.
 pub const REFERENCE_SIZE: u32 = 1024;
