@@ -32,8 +32,9 @@ use crate::shading::profile;
 
 /// The UV maps' edge, texels: at 256 the median texel spans 2.06 mm of the
 /// Lee Perry-Smith scan and 2.25 mm of the built-in head, about the
-/// widest Gaussians' σ of 1.4 and 2.7 mm (docs/PERFORMANCE.md weighs 256
-/// against 512 and 128).
+/// widest Gaussians' σ of 1.4 and 2.7 mm. 512 came closer to the reference
+/// but doubled the full tier's frame; 128 cost accuracy (docs/ACCURACY.md,
+/// docs/PERFORMANCE.md).
 pub const TSD_SIZE: u32 = 256;
 
 /// The Gaussians (by index into the profile) that get a blurred level of
