@@ -103,9 +103,10 @@ pub struct HeadRenderer {
 
 impl HeadRenderer {
     /// Builds the app's pipelines. WebGL1 and GL 2 have no RGBA16F: no
-    /// such texture is made there, and the looks that need one fall back
-    /// (the depth map too, so that a look has its shadows everywhere it
-    /// has its diffusion, or nowhere).
+    /// such texture is made there, and the looks that need one fall back.
+    /// The depth map is made only where float targets exist too, so such a
+    /// context draws no shadows (its depth texture alone would need
+    /// WEBGL_depth_texture on WebGL1).
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         gl: &GlInfo,
