@@ -558,8 +558,8 @@ fn techniques_match_their_goldens() {
         ("default_preintegrated", &["--model", "preintegrated"][..]),
         ("default_sss_hdr", &["--model", "sss", "--hdr"][..]),
         ("default_tsd", &["--model", "tsd"][..]),
-        // What WebGL1 runs for sss: no float targets, so no shadows either
-        // (web/test_web.py compares its fallback pages with this).
+        // The same without shadows (`--shadows off`): what a context
+        // without a depth map runs.
         (
             "default_preintegrated_unshadowed",
             &["--model", "preintegrated", "--shadows", "off"][..],

@@ -707,10 +707,9 @@ def main():
             ("webgl1_sss_fallback", 1, "model=sss&hdr=1", "preintegrated", False),
             ("webgl1_preintegrated", 1, "model=preintegrated", "preintegrated", False),
         ]:
-            # WebGL1 has no float targets: no shadows (technique.rs effective).
+            # WebGL1 has no float targets, but a depth map: the fallback
+            # keeps its shadows (technique.rs effective).
             golden_name = {"sss": "default_sss_hdr", "preintegrated": "default_preintegrated"}[look]
-            if webgl == 1:
-                golden_name = "default_preintegrated_unshadowed"
             with open(os.path.join(ROOT, f"tests/golden/{golden_name}.png"), "rb") as f:
                 g = read_png(f.read())
             base_view = view.replace("&model=paper", "")

@@ -37,14 +37,14 @@ use crate::gpu::gl::context::GlInfo;
 use crate::gpu::gl::textures::{self, Sampling};
 use crate::gpu::programs::marker::Marker;
 use crate::gpu::programs::physical::{self, Pass, Physical};
-use crate::gpu::programs::post::{Axis, Curve, Post, Targets};
+use crate::gpu::programs::post::{self, Axis, Curve, Post, Targets};
 use crate::gpu::programs::skin::{self, Skin};
 use crate::gpu::programs::texture_space::{self, TextureSpace};
 use crate::scene::shadow::{self, LightView, SHADOW_MAP_SIZE};
 use crate::scene::visibility::{self, Sphere};
 use crate::scene::BACKGROUND;
 use crate::shading::bake::PAPER_GAMMA;
-use crate::shading::glsl::{Features, Output};
+use crate::shading::glsl::{Dialect, Features, Output};
 use crate::shading::technique::{
     self, Capabilities, Diffusion, Look, PaperPath, Specular, Technique,
 };
@@ -81,6 +81,42 @@ struct DepthMap {
     drawn: Option<(Vec3, Mat4)>,
 }
 
+impl DepthMap {
+    /// The depth pass and its 16-bit depth-only target; None where such a
+    /// target does not render (the framebuffer is incomplete).
+    fn new(ctx: &mut dyn RenderingBackend, dialect: Dialect) -> Result<Option<DepthMap>, String> {
+        let (vs, fs) = crate::shading::glsl::shadow_sources(dialect, &skin::constants());
+        let label = format!("light depth map (GLSL {})", dialect.name());
+        let pipeline = skin::new_pipeline(ctx, &vs, &fs, true, &label)?;
+        // Depth only, 16 bits: no colour to clear, shade or write, and a
+        // fetch the head pass reads faster than a float colour's. Nearest:
+        // a depth blended across a silhouette is no depth at all.
+        let texture = ctx.new_render_texture(TextureParams {
+            format: TextureFormat::Depth,
+            width: SHADOW_MAP_SIZE,
+            height: SHADOW_MAP_SIZE,
+            wrap: TextureWrap::Clamp,
+            min_filter: FilterMode::Nearest,
+            mag_filter: FilterMode::Nearest,
+            mipmap_filter: MipmapFilterMode::None,
+            ..Default::default()
+        });
+        let pass = ctx.new_render_pass_mrt(&[], None, Some(texture));
+        if !post::complete(ctx, pass) {
+            ctx.delete_render_pass(pass);
+            ctx.delete_texture(texture);
+            ctx.delete_pipeline(pipeline);
+            return Ok(None);
+        }
+        Ok(Some(DepthMap {
+            pipeline,
+            pass,
+            texture,
+            drawn: None,
+        }))
+    }
+}
+
 /// The depth map's clear value: the far plane, which no surface of the head
 /// reaches (the planes touch its bounding sphere, src/scene/shadow.rs); the
 /// shaders read it as "nothing there": lit, and no tissue to pass
@@ -104,9 +140,9 @@ pub struct HeadRenderer {
 impl HeadRenderer {
     /// Builds the app's pipelines. WebGL1 and GL 2 have no RGBA16F: no
     /// such texture is made there, and the looks that need one fall back.
-    /// The depth map is made only where float targets exist too, so such a
-    /// context draws no shadows (its depth texture alone would need
-    /// WEBGL_depth_texture on WebGL1).
+    /// The light's depth map needs only a depth texture that renders
+    /// (WEBGL_depth_texture on WebGL1, which miniquad requires there), so
+    /// the looks that fall back keep their shadows.
     pub fn new(
         ctx: &mut dyn RenderingBackend,
         gl: &GlInfo,
@@ -125,8 +161,10 @@ impl HeadRenderer {
         skin: Skin,
     ) -> Result<HeadRenderer, String> {
         let post = Post::new(ctx, gl.dialect, gl.gl3)?;
+        let depth_map = DepthMap::new(ctx, gl.dialect)?;
         let caps = Capabilities {
             float_targets: post.float_targets,
+            depth_map: depth_map.is_some(),
         };
         let black = textures::upload(
             ctx,
@@ -134,38 +172,13 @@ impl HeadRenderer {
             Sampling::BilinearClamp,
         );
         let mut physical = Physical::new(ctx, gl.dialect, head, &skin, black);
-        let depth_map = if caps.float_targets {
-            let (vs, fs) = crate::shading::glsl::shadow_sources(gl.dialect, &skin::constants());
-            let label = format!("light depth map (GLSL {})", gl.dialect.name());
-            let pipeline = skin::new_pipeline(ctx, &vs, &fs, true, &label)?;
-            let params = |format, filter| TextureParams {
-                format,
-                width: SHADOW_MAP_SIZE,
-                height: SHADOW_MAP_SIZE,
-                wrap: TextureWrap::Clamp,
-                min_filter: filter,
-                mag_filter: filter,
-                mipmap_filter: MipmapFilterMode::None,
-                ..Default::default()
-            };
-            // Depth only, 16 bits: no colour to clear, shade or write, and
-            // a fetch the head pass reads faster than a float colour's.
-            // Nearest: a depth blended across a silhouette is no depth at
-            // all.
-            let depth = ctx.new_render_texture(params(TextureFormat::Depth, FilterMode::Nearest));
-            physical.set_depth_map(depth);
-            Some(DepthMap {
-                pipeline,
-                pass: ctx.new_render_pass_mrt(&[], None, Some(depth)),
-                texture: depth,
-                drawn: None,
-            })
-        } else {
-            None
-        };
-        let texture_space = match &depth_map {
-            Some(dm) => Some(TextureSpace::new(ctx, gl.dialect, head, &skin, dm.texture)?),
-            None => None,
+        if let Some(dm) = &depth_map {
+            physical.set_depth_map(dm.texture);
+        }
+        // Texture-space diffusion renders into float targets of its own.
+        let texture_space = match (&depth_map, caps.float_targets) {
+            (Some(dm), true) => Some(TextureSpace::new(ctx, gl.dialect, head, &skin, dm.texture)?),
+            _ => None,
         };
         Ok(HeadRenderer {
             skin,

@@ -268,13 +268,21 @@ pub struct Capabilities {
     /// An RGBA16F colour attachment is complete: GL 3.3, and WebGL2 with
     /// EXT_color_buffer_float. WebGL1 has none.
     pub float_targets: bool,
+    /// A depth-only target renders, so the light has a depth map: shadows
+    /// (GL, WebGL2, and WebGL1 with WEBGL_depth_texture).
+    pub depth_map: bool,
 }
 
 /// The look and settings that actually run: screen-space scattering needs
 /// a float target (its blur carries irradiance and depth, both beyond 1),
 /// so without one it falls back to the pre-integrated lookup; the HDR
-/// pipeline falls back to the clamped LDR output.
+/// pipeline falls back to the clamped LDR output; without a depth map
+/// there are no shadows.
 pub fn effective(look: Look, t: Technique, caps: Capabilities) -> (Look, Technique) {
+    let mut t = t;
+    if !caps.depth_map {
+        t.shadows = Shadows::Off;
+    }
     if caps.float_targets {
         return (look, t);
     }
@@ -282,13 +290,7 @@ pub fn effective(look: Look, t: Technique, caps: Capabilities) -> (Look, Techniq
         Look::ScreenSpace | Look::TextureSpace => Look::PreIntegrated,
         l => l,
     };
-    // The light's depth map is a float target too.
-    let t = Technique {
-        hdr: false,
-        shadows: Shadows::Off,
-        ..t
-    };
-    (look, t)
+    (look, Technique { hdr: false, ..t })
 }
 
 pub use crate::shading::glsl::ACES_SATURATES;
@@ -430,14 +432,37 @@ mod tests {
         };
         let none = Capabilities {
             float_targets: false,
+            depth_map: false,
         };
         let (l, e) = effective(Look::ScreenSpace, t, none);
         assert_eq!(l, Look::PreIntegrated);
         assert!(!e.hdr);
+        assert_eq!(e.shadows, Shadows::Off);
         let all = Capabilities {
             float_targets: true,
+            depth_map: true,
         };
         assert_eq!(effective(Look::ScreenSpace, t, all), (Look::ScreenSpace, t));
+    }
+
+    #[test]
+    fn a_depth_map_without_float_targets_keeps_the_fallbacks_shadows() {
+        let t = Technique::default();
+        let webgl1 = Capabilities {
+            float_targets: false,
+            depth_map: true,
+        };
+        let (l, e) = effective(Look::TextureSpace, t, webgl1);
+        assert_eq!(l, Look::PreIntegrated);
+        assert_eq!(e.shadows, t.shadows);
+        assert!(e.shadows.in_look(l));
+        let no_depth = Capabilities {
+            float_targets: true,
+            depth_map: false,
+        };
+        let (l, e) = effective(Look::TextureSpace, t, no_depth);
+        assert_eq!(l, Look::TextureSpace);
+        assert_eq!(e.shadows, Shadows::Off);
     }
 
     #[test]

@@ -145,8 +145,9 @@ impl Targets {
 
 /// Whether `pass` is framebuffer-complete: GL 3.3 always renders into
 /// RGBA16F; WebGL2 only with EXT_color_buffer_float (web/skin_web.js asks
-/// for it); WebGL1 never.
-fn complete(ctx: &mut dyn RenderingBackend, pass: RenderPass) -> bool {
+/// for it); WebGL1 never. (The light's depth map asks the same of its
+/// depth-only target, src/gpu/frame.rs.)
+pub fn complete(ctx: &mut dyn RenderingBackend, pass: RenderPass) -> bool {
     ctx.begin_pass(Some(pass), PassAction::Nothing);
     // SAFETY: a status query on the framebuffer begin_pass just bound.
     let status = unsafe { gl::glCheckFramebufferStatus(gl::GL_FRAMEBUFFER) };
