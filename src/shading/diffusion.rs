@@ -62,9 +62,9 @@ use crate::util::colour;
 /// samples 0.57 mm apart, irradiance and diffusion 8.7 s of CPU, 4.5 s
 /// wall. 512 costs 0.7 s of CPU, but its 1.13 mm texels lose the
 /// sub-millimetre detail green and blue keep: it differs from 1024 by
-/// 0.0049 / 0.0081 / 0.0090 rms (R / G / B) where D averages 0.20. Cost grows as samples times neighbours, 16 times per
-/// doubling, and with UV density: Lee Perry Smith's scan at 512 takes 5.5
-/// s of CPU.
+/// 0.0049 / 0.0081 / 0.0090 rms (R / G / B) where D averages 0.20. Cost
+/// grows as samples times neighbours, 16 times per doubling, and with UV
+/// density: Lee Perry Smith's scan at 512 takes 5.5 s of CPU.
 pub const REFERENCE_SIZE: u32 = 1024;
 
 /// Largest texture size [`SurfaceTexels::new`] takes: 4096² samples hold

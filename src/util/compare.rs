@@ -74,6 +74,25 @@ impl Diff {
         }
         self.worst.iter().filter(|&&w| w > lsb).count() as f64 / self.pixels as f64
     }
+
+    /// The part (0 to 1) of the squared error that the pixels whose largest
+    /// channel difference exceeds `lsb` hold: how much of the RMSE a few
+    /// pixels carry. `a`, `b` and `channels` are what [`Diff::of`] compared;
+    /// only those pixels are read again (0 with no error).
+    pub fn squared_share_over(&self, a: &[u8], b: &[u8], channels: usize, lsb: u8) -> f64 {
+        if self.sum_sq <= 0.0 {
+            return 0.0;
+        }
+        let large: f64 = (self.worst.iter().enumerate())
+            .filter(|&(_, &w)| w > lsb)
+            .map(|(i, _)| {
+                (0..3)
+                    .map(|c| (a[i * channels + c] as f64 - b[i * channels + c] as f64).powi(2))
+                    .sum::<f64>()
+            })
+            .sum();
+        large / self.sum_sq
+    }
 }
 
 /// Pixels of an RGBA8 image that differ from `background` by more than
@@ -116,6 +135,18 @@ pub fn heat_map(width: u32, height: u32, err: &[f64], mask: &[bool]) -> Vec<u8> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_large_errors_share_is_their_part_of_the_compared_squared_error() {
+        let a = [0, 0, 0, 255, 0, 0, 0, 255, 0, 0, 0, 255];
+        let b = [6, 0, 0, 255, 1, 1, 0, 255, 9, 9, 9, 255];
+        // The third pixel is not compared: it is in neither sum.
+        let d = Diff::of(&a, &b, 4, Some(&[true, true, false]));
+        assert_eq!(d.squared_share_over(&a, &b, 4, 4), 36.0 / 38.0);
+        assert_eq!(d.squared_share_over(&a, &b, 4, 6), 0.0);
+        let same = Diff::of(&a, &a, 4, None);
+        assert_eq!(same.squared_share_over(&a, &a, 4, 4), 0.0);
+    }
 
     #[test]
     fn identical_images_do_not_differ() {

@@ -141,43 +141,6 @@ pub fn float_texture_filtered(w: i32, h: i32, data: &[[f32; 4]], filter: u32) ->
     id
 }
 
-/// Reads a float colour texture (`texture`, w x h) back as RGBA f32 texels,
-/// rows bottom first, through a framebuffer of its own: raw GL, since
-/// miniquad 0.4.11 reads back 8-bit data only. The framebuffer binding is
-/// restored.
-pub fn read_float_texture(texture: u32, w: i32, h: i32) -> Vec<[f32; 4]> {
-    let mut out = vec![[0.0f32; 4]; (w * h) as usize];
-    // SAFETY: a new framebuffer name with the texture as its only colour
-    // attachment; glReadPixels writes exactly w*h RGBA floats into `out`;
-    // the framebuffer is deleted and the previous binding restored.
-    unsafe {
-        let (mut prev, mut fbo) = (0, 0);
-        gl::glGetIntegerv(gl::GL_FRAMEBUFFER_BINDING, &mut prev);
-        gl::glGenFramebuffers(1, &mut fbo);
-        gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, fbo);
-        gl::glFramebufferTexture2D(
-            gl::GL_FRAMEBUFFER,
-            gl::GL_COLOR_ATTACHMENT0,
-            gl::GL_TEXTURE_2D,
-            texture,
-            0,
-        );
-        gl::glPixelStorei(GL_PACK_ALIGNMENT, 4);
-        gl::glReadPixels(
-            0,
-            0,
-            w,
-            h,
-            gl::GL_RGBA,
-            gl::GL_FLOAT,
-            out.as_mut_ptr() as *mut _,
-        );
-        gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, prev as u32);
-        gl::glDeleteFramebuffers(1, &fbo);
-    }
-    out
-}
-
 /// Reads a depth texture (`texture`, w x h) back as window depths in [0, 1],
 /// rows bottom first, through a framebuffer of its own (desktop GL: GLES
 /// cannot read depth back). The framebuffer binding is restored.
@@ -215,7 +178,7 @@ pub fn read_depth_texture(texture: u32, w: i32, h: i32) -> Vec<f32> {
 }
 
 /// Not exported by miniquad::gl.
-const GL_PACK_ALIGNMENT: u32 = 0x0D05;
+pub const GL_PACK_ALIGNMENT: u32 = 0x0D05;
 
 pub fn delete_raw_texture(id: u32) {
     // SAFETY: a texture name made by this module (raw GL) that the caller

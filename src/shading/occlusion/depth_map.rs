@@ -28,7 +28,6 @@ const DEPTH_STEPS: f32 = 65535.0;
 
 /// The light's view of one head from one light position.
 pub struct DepthMap {
-    size: u32,
     view: LightView,
     light: Vec3,
     /// Per texel, row 0 at the bottom (GL's window order), the window depth
@@ -84,12 +83,7 @@ impl DepthMap {
                 *slot = slot.min(d);
             });
         }
-        Some(DepthMap {
-            size,
-            view,
-            light,
-            depth,
-        })
+        Some(DepthMap { view, light, depth })
     }
 
     /// Per texel (rows bottom first), the window depth of the first
@@ -124,15 +118,16 @@ impl DepthMap {
         let z = self
             .view
             .window_depth((z_mm - shadow_bias_mm(n_go_l)) / mm_per_view);
-        let texel = uv * self.size as f32 - 0.5;
+        let size = SHADOW_MAP_SIZE as i64;
+        let texel = uv * size as f32 - 0.5;
         let base = texel.floor();
         let f = texel - base;
-        let last = self.size as i64 - 1;
+        let last = size - 1;
         let lit = |dx: i64, dy: i64| {
             // Clamp to edge, as the texture's wrap.
             let i = (base.x as i64 + dx).clamp(0, last);
             let j = (base.y as i64 + dy).clamp(0, last);
-            let first = self.depth[(j * self.size as i64 + i) as usize];
+            let first = self.depth[(j * size + i) as usize];
             if z <= first {
                 1.0
             } else {

@@ -336,7 +336,7 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
                     over_2_lsb_percent: 100.0 * diff.share_over(2),
                     over_4_lsb_percent: 100.0 * diff.share_over(LARGE_ERROR_LSB),
                     squared_error_over_4_lsb_percent: 100.0
-                        * squared_error_share(reference, img, &diff.worst, LARGE_ERROR_LSB),
+                        * diff.squared_share_over(reference, img, 4, LARGE_ERROR_LSB),
                     share_percent: None,
                 });
             }
@@ -370,24 +370,6 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
 
 /// A pixel this many LSB off in some channel is a large error.
 pub const LARGE_ERROR_LSB: u8 = 4;
-
-/// The part (0 to 1) of the squared error of RGBA8 `a` against `b` that the
-/// pixels whose `worst` channel is over `lsb` hold (0 with no error).
-fn squared_error_share(a: &[u8], b: &[u8], worst: &[u8], lsb: u8) -> f64 {
-    let (mut all, mut large) = (0.0, 0.0);
-    for ((pa, pb), &w) in a.chunks_exact(4).zip(b.chunks_exact(4)).zip(worst) {
-        let sq: f64 = (0..3).map(|c| (pa[c] as f64 - pb[c] as f64).powi(2)).sum();
-        all += sq;
-        if w > lsb {
-            large += sq;
-        }
-    }
-    if all > 0.0 {
-        large / all
-    } else {
-        0.0
-    }
-}
 
 /// One step of the 16-bit depth target: two roundings of the same depth
 /// can differ by it.
@@ -505,16 +487,6 @@ mod tests {
             file_name("preintegrated + translucency"),
             "preintegrated_translucency"
         );
-    }
-
-    #[test]
-    fn the_large_errors_share_is_their_part_of_the_squared_error() {
-        let a = [0, 0, 0, 255, 0, 0, 0, 255, 0, 0, 0, 255];
-        let b = [6, 0, 0, 255, 1, 1, 0, 255, 0, 0, 0, 255];
-        let d = Diff::of(&a, &b, 4, None);
-        let share = squared_error_share(&a, &b, &d.worst, LARGE_ERROR_LSB);
-        assert_eq!(share, 36.0 / 38.0);
-        assert_eq!(squared_error_share(&a, &a, &[0; 3], LARGE_ERROR_LSB), 0.0);
     }
 
     #[test]

@@ -57,8 +57,8 @@ pub struct Outcome {
     /// Per pose, per shot: RGBA8, rows top first.
     pub images: Vec<Vec<Vec<u8>>>,
     /// Per pose, the light's depth map the shots were drawn with (window
-    /// depths), rows bottom first; None where none was drawn (no float
-    /// targets).
+    /// depths), rows bottom first; None where none was drawn (no
+    /// depth-only target renders).
     pub depth_maps: Vec<Option<Vec<f32>>>,
 }
 

@@ -527,9 +527,6 @@ impl Probe {
 
 // ---- raw GL: float targets (miniquad has no RGBA32F) ----
 
-/// Not exported by miniquad::gl.
-const GL_PACK_ALIGNMENT: u32 = 0x0D05;
-
 /// An offscreen colour (RGBA8 or RGBA32F) + 24-bit depth framebuffer.
 pub(super) struct Target {
     fbo: u32,
@@ -636,7 +633,7 @@ impl Target {
             let mut prev = 0;
             gl::glGetIntegerv(gl::GL_FRAMEBUFFER_BINDING, &mut prev);
             gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, self.fbo);
-            gl::glPixelStorei(GL_PACK_ALIGNMENT, 4);
+            gl::glPixelStorei(textures::GL_PACK_ALIGNMENT, 4);
             gl::glReadPixels(
                 0,
                 0,
