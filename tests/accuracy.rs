@@ -132,7 +132,10 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 ///   sss 11/17/25 1.66 / 1.62 / 1.59 (max 77-82), tsd 1.50, paper 64 / 113;
 ///   three-quarter: none 2.26 / 66, preintegrated 2.25 / 66, sss 1.67-1.63,
 ///   tsd 1.69.
-/// The same rows against the ray-cast reference are there too.
+/// The same rows against the ray-cast reference are there too, and every
+/// row again for the frames before the 8-bit target rounds them
+/// (unrounded: 0.01-0.05 LSB lower in every row; the two dialects' frames
+/// within 1 LSB of each other).
 /// What must hold: screen-space scattering is closer to the reference
 /// than no diffusion at all in every pose (the blur is what the reference
 /// does); the pre-integrated lookup is not farther than no diffusion (it
@@ -142,8 +145,21 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
     let text = std::fs::read_to_string(out.join("diffusion.csv")).expect("diffusion.csv");
     let mut rows: HashMap<(String, String), (f64, u32)> = HashMap::new();
     let mut ray_cast = 0;
+    let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
+    let column = |name: &str| {
+        (header.iter().position(|h| *h == name)).unwrap_or_else(|| panic!("no {name}: {text}"))
+    };
+    let (unrounded, rounding) = (column("rmse_unrounded_lsb"), column("rounding_lsb"));
     for l in text.lines().skip(1) {
         let f: Vec<&str> = l.split(',').collect();
+        // llvmpipe writes highp floats (GLSL 330): every row has them.
+        let rmse: f64 = f[3].parse().unwrap();
+        let rmse_unrounded: f64 = f[unrounded].parse().unwrap_or(f64::NAN);
+        assert!(
+            rmse_unrounded <= rmse + 0.02,
+            "rounding to 8 bits lowered the error: {l}"
+        );
+        assert!(f[rounding].parse::<u8>().is_ok_and(|lsb| lsb <= 1), "{l}");
         match f[1] {
             "depth map" => {
                 rows.insert(

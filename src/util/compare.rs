@@ -95,6 +95,33 @@ impl Diff {
     }
 }
 
+/// Root mean square of 255 (a - b) over the pixels where `compared` is
+/// true, per RGB channel and over all three: [`Diff::rmse`] for colours in
+/// [0, 1] that no 8-bit target has rounded, in LSB.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct UnroundedRmse {
+    pub all: f64,
+    pub rgb: [f64; 3],
+}
+
+pub fn rmse_unrounded(a: &[[f32; 3]], b: &[[f32; 3]], compared: &[bool]) -> UnroundedRmse {
+    let (mut sum_sq, mut pixels) = ([0.0f64; 3], 0usize);
+    for ((pa, pb), _) in a.iter().zip(b).zip(compared).filter(|(_, &m)| m) {
+        for c in 0..3 {
+            sum_sq[c] += (255.0 * (pa[c] as f64 - pb[c] as f64)).powi(2);
+        }
+        pixels += 1;
+    }
+    if pixels == 0 {
+        return UnroundedRmse::default();
+    }
+    let n = pixels as f64;
+    UnroundedRmse {
+        all: (sum_sq.iter().sum::<f64>() / (3.0 * n)).sqrt(),
+        rgb: sum_sq.map(|s| (s / n).sqrt()),
+    }
+}
+
 /// Pixels of an RGBA8 image that differ from `background` by more than
 /// `tolerance` in some channel: the head, against a cleared target.
 pub fn not_background(rgba: &[u8], background: [u8; 3], tolerance: u8) -> Vec<bool> {
@@ -135,6 +162,27 @@ pub fn heat_map(width: u32, height: u32, err: &[f64], mask: &[bool]) -> Vec<u8> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_unrounded_rmse_counts_fractions_of_a_step_over_the_compared_pixels() {
+        let q = 0.25 / 255.0;
+        let a = [[0.5, 0.5, 0.5], [0.5, 0.5, 0.5], [0.0, 0.0, 0.0]];
+        let b = [
+            [0.5 + q, 0.5 - q, 0.5],
+            [0.5, 0.5, 0.5 + 2.0 * q],
+            [1.0, 1.0, 1.0],
+        ];
+        let rmse = rmse_unrounded(&a, &b, &[true, true, false]);
+        // Squares 1/16, 1/16 and 1/4, one in each channel, over two pixels;
+        // the third pixel is not compared.
+        // The inputs are f32: a quarter step is exact to about 1e-5 LSB.
+        let close = |x: f64, y: f64| (x - y).abs() < 1e-4;
+        assert!(close(rmse.all, (0.375f64 / 6.0).sqrt()), "{rmse:?}");
+        assert!(close(rmse.rgb[0], (1.0f64 / 32.0).sqrt()), "{rmse:?}");
+        assert!(close(rmse.rgb[2], (1.0f64 / 8.0).sqrt()), "{rmse:?}");
+        let none = rmse_unrounded(&a, &b, &[false; 3]);
+        assert_eq!(none, UnroundedRmse::default());
+    }
 
     #[test]
     fn the_large_errors_share_is_their_part_of_the_compared_squared_error() {

@@ -142,13 +142,50 @@ pub fn float_texture_filtered(w: i32, h: i32, data: &[[f32; 4]], filter: u32) ->
 }
 
 /// Reads a depth texture (`texture`, w x h) back as window depths in [0, 1],
-/// rows bottom first, through a framebuffer of its own (desktop GL: GLES
-/// cannot read depth back). The framebuffer binding is restored.
+/// rows bottom first (desktop GL: GLES cannot read depth back).
 pub fn read_depth_texture(texture: u32, w: i32, h: i32) -> Vec<f32> {
     let mut out = vec![0.0f32; (w * h) as usize];
-    // SAFETY: a new framebuffer name with the texture as its depth
-    // attachment; glReadPixels writes exactly w*h floats into `out`; the
-    // framebuffer is deleted and the previous binding restored.
+    read_through_framebuffer(
+        texture,
+        gl::GL_DEPTH_ATTACHMENT,
+        gl::GL_DEPTH_COMPONENT,
+        (w, h),
+        &mut out,
+    );
+    out
+}
+
+/// Reads a float colour texture (`texture`, w x h: RGBA16F or RGBA32F)
+/// back as RGBA f32 texels, rows bottom first: miniquad 0.4.11 reads back
+/// 8-bit data only.
+pub fn read_float_texture(texture: u32, w: i32, h: i32) -> Vec<[f32; 4]> {
+    let mut out = vec![[0.0f32; 4]; (w * h) as usize];
+    read_through_framebuffer(
+        texture,
+        gl::GL_COLOR_ATTACHMENT0,
+        gl::GL_RGBA,
+        (w, h),
+        out.as_flattened_mut(),
+    );
+    out
+}
+
+/// glReadPixels of `texture` as floats of `format`, through a framebuffer
+/// of its own with the texture at `attachment`; the framebuffer binding is
+/// restored. `out` holds exactly w * h texels of `format`.
+fn read_through_framebuffer(
+    texture: u32,
+    attachment: u32,
+    format: u32,
+    (w, h): (i32, i32),
+    out: &mut [f32],
+) {
+    let components = if format == gl::GL_RGBA { 4 } else { 1 };
+    assert_eq!(out.len(), (w * h * components) as usize);
+    // SAFETY: a new framebuffer name with the texture as its only
+    // attachment; glReadPixels writes exactly w * h texels of `format` as
+    // floats, which `out` holds (asserted); the framebuffer is deleted and
+    // the previous binding restored.
     unsafe {
         let (mut prev, mut fbo) = (0, 0);
         gl::glGetIntegerv(gl::GL_FRAMEBUFFER_BINDING, &mut prev);
@@ -156,25 +193,16 @@ pub fn read_depth_texture(texture: u32, w: i32, h: i32) -> Vec<f32> {
         gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, fbo);
         gl::glFramebufferTexture2D(
             gl::GL_FRAMEBUFFER,
-            gl::GL_DEPTH_ATTACHMENT,
+            attachment,
             gl::GL_TEXTURE_2D,
             texture,
             0,
         );
         gl::glPixelStorei(GL_PACK_ALIGNMENT, 4);
-        gl::glReadPixels(
-            0,
-            0,
-            w,
-            h,
-            gl::GL_DEPTH_COMPONENT,
-            gl::GL_FLOAT,
-            out.as_mut_ptr() as *mut _,
-        );
+        gl::glReadPixels(0, 0, w, h, format, gl::GL_FLOAT, out.as_mut_ptr() as *mut _);
         gl::glBindFramebuffer(gl::GL_FRAMEBUFFER, prev as u32);
         gl::glDeleteFramebuffers(1, &fbo);
     }
-    out
 }
 
 /// Not exported by miniquad::gl.

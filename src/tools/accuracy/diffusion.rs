@@ -168,28 +168,43 @@ pub struct Row {
     /// reference's own row, and a pose where no diffusion is exact, have
     /// none).
     pub share_percent: Option<f64>,
+    /// The RMSE and the share of the same frames before the 8-bit target
+    /// rounds them (None where the GPU wrote none): rounding two images
+    /// that differ by a fraction of a step makes whole-step errors of a
+    /// fraction of their pixels, an error that is the display's, not the
+    /// diffusion's.
+    pub rmse_unrounded_lsb: Option<f64>,
+    pub share_unrounded_percent: Option<f64>,
+    /// The unrounded RMSE per channel: where the error is.
+    pub rmse_unrounded_rgb: Option<[f64; 3]>,
+    /// How far the unrounded frame, rounded, is from the 8-bit one, LSB
+    /// (the two are drawn by the app's renderer in two dialects).
+    pub rounding_lsb: Option<u8>,
 }
 
 /// The row name of the shot without diffusion that [`Row::share_percent`]
 /// divides by.
 pub const NO_DIFFUSION: &str = "none (local)";
 
-/// Fills in [`Row::share_percent`] for each pose and reference from its
-/// no-diffusion row.
+/// Fills in [`Row::share_percent`] and [`Row::share_unrounded_percent`]
+/// for each pose and reference from its no-diffusion row.
 fn fill_shares(rows: &mut [Row]) {
-    let none: Vec<(&'static str, &'static str, f64)> = rows
+    type Base = (&'static str, &'static str, f64, Option<f64>);
+    let none: Vec<Base> = rows
         .iter()
         .filter(|r| r.technique == NO_DIFFUSION)
-        .map(|r| (r.pose, r.reference, r.rmse_lsb))
+        .map(|r| (r.pose, r.reference, r.rmse_lsb, r.rmse_unrounded_lsb))
         .collect();
+    let share =
+        |base: Option<f64>, rmse: f64| base.filter(|&b| b > 0.0).map(|b| 100.0 * (1.0 - rmse / b));
     for r in rows.iter_mut() {
         let base = none
             .iter()
-            .find(|(p, v, _)| *p == r.pose && *v == r.reference)
-            .map(|n| n.2);
-        r.share_percent = base
-            .filter(|&b| b > 0.0)
-            .map(|b| 100.0 * (1.0 - r.rmse_lsb / b));
+            .find(|(p, v, ..)| *p == r.pose && *v == r.reference);
+        r.share_percent = share(base.map(|n| n.2), r.rmse_lsb);
+        r.share_unrounded_percent = r
+            .rmse_unrounded_lsb
+            .and_then(|rmse| share(base.and_then(|n| n.3), rmse));
     }
 }
 
@@ -303,18 +318,24 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
     depth_map_agreement(p, outcome, out)?;
     let mut rows = Vec::new();
     let references = Visibility::ALL.len();
-    for ((pose, _, _), images) in POSES.iter().zip(&outcome.images) {
+    for (k, ((pose, _, _), images)) in POSES.iter().zip(&outcome.images).enumerate() {
+        let unrounded = outcome.unrounded.get(k);
         for (name, img) in p.shot_names.iter().zip(images) {
             // The run's own out folder: a later run replaces its images.
             let shot = Picture::rgba(w, h, Rows::TopDown, img);
             let path = out.join(format!("diffusion_{pose}_{}.png", file_name(name)));
             png::write(&path, &shot, Existing::Replace)?;
         }
-        for (v, reference) in Visibility::ALL.iter().zip(images) {
+        for (i, (v, reference)) in Visibility::ALL.iter().zip(images).enumerate() {
             let mask = head_mask(reference);
-            let shots = p.shot_names.iter().zip(images).skip(references);
-            for (name, img) in shots {
+            let unrounded_reference = unrounded.map(|u| &u[i]);
+            let shots = p.shot_names.iter().zip(images).enumerate().skip(references);
+            for (s, (name, img)) in shots {
                 let diff = Diff::of(reference, img, 4, Some(&mask));
+                let unrounded_rmse = unrounded
+                    .zip(unrounded_reference)
+                    .map(|(u, r)| compare::rmse_unrounded(r, &u[s], &mask));
+                let rounding_lsb = unrounded.map(|u| rounding_disagreement(&u[s], img, &mask));
                 let err: Vec<f64> = diff.worst.iter().map(|&e| e as f64).collect();
                 let heat = heat_map(w, h, &err, &mask);
                 let heat = Picture::rgba(w, h, Rows::TopDown, &heat);
@@ -338,20 +359,33 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
                     squared_error_over_4_lsb_percent: 100.0
                         * diff.squared_share_over(reference, img, 4, LARGE_ERROR_LSB),
                     share_percent: None,
+                    rmse_unrounded_lsb: unrounded_rmse.map(|r| r.all),
+                    share_unrounded_percent: None,
+                    rmse_unrounded_rgb: unrounded_rmse.map(|r| r.rgb),
+                    rounding_lsb,
                 });
             }
         }
     }
+    if let Some(lsb) = rows.iter().filter_map(|r| r.rounding_lsb).max() {
+        println!(
+            "diffusion: the unrounded frames (the same looks drawn in the float-output \
+             dialect), rounded, are within {lsb} LSB of the 8-bit frames"
+        );
+    }
     fill_shares(&mut rows);
     let mut csv = String::from(
         "pose,reference,technique,rmse_lsb,max_lsb,over_2_lsb_percent,over_4_lsb_percent,\
-         squared_error_over_4_lsb_percent,share_percent\n",
+         squared_error_over_4_lsb_percent,share_percent,rmse_unrounded_lsb,\
+         share_unrounded_percent,rmse_unrounded_red,rmse_unrounded_green,rmse_unrounded_blue,\
+         rounding_lsb\n",
     );
+    let opt = |x: Option<f64>, digits: usize| x.map_or(String::new(), |x| format!("{x:.digits$}"));
     for r in &rows {
-        let share = r.share_percent.map_or(String::new(), |s| format!("{s:.1}"));
+        let share = opt(r.share_percent, 1);
         let _ = writeln!(
             csv,
-            "{},{},{},{:.3},{},{:.3},{:.3},{:.1},{share}",
+            "{},{},{},{:.3},{},{:.3},{:.3},{:.1},{share},{},{},{},{}",
             r.pose,
             r.reference,
             r.technique,
@@ -359,13 +393,32 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
             r.max_lsb,
             r.over_2_lsb_percent,
             r.over_4_lsb_percent,
-            r.squared_error_over_4_lsb_percent
+            r.squared_error_over_4_lsb_percent,
+            opt(r.rmse_unrounded_lsb, 3),
+            opt(r.share_unrounded_percent, 1),
+            match r.rmse_unrounded_rgb {
+                Some([red, green, blue]) => format!("{red:.3},{green:.3},{blue:.3}"),
+                None => ",,".to_string(),
+            },
+            r.rounding_lsb.map_or(String::new(), |l| l.to_string())
         );
     }
     std::fs::write(out.join("diffusion.csv"), csv)
         .map_err(|e| format!("{}: {e}", out.display()))?;
     print!("{}", table(&rows));
     Ok(rows)
+}
+
+/// The largest difference, in LSB, between an unrounded frame rounded to
+/// 8 bits and the 8-bit frame of the same shot, over the head: how far the
+/// two dialects' renderers draw apart.
+fn rounding_disagreement(unrounded: &[[f32; 3]], rgba: &[u8], mask: &[bool]) -> u8 {
+    let pixels = unrounded.iter().zip(rgba.chunks_exact(4)).zip(mask);
+    pixels
+        .filter(|(_, &m)| m)
+        .flat_map(|((u, p), _)| (0..3).map(move |c| ((255.0 * u[c]).round() as u8).abs_diff(p[c])))
+        .max()
+        .unwrap_or(0)
 }
 
 /// A pixel this many LSB off in some channel is a large error.
@@ -448,17 +501,25 @@ fn depth_map_agreement(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<()
 /// The rows as a Markdown table.
 pub fn table(rows: &[Row]) -> String {
     let mut s = String::from(
-        "| pose | reference's shadow | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB | share of diffusion |\n\
-         |---|---|---|---|---|---|---|\n",
+        "| pose | reference's shadow | technique | RMSE (LSB) | max (LSB) | pixels over 2 LSB | share of diffusion | unrounded: RMSE, share |\n\
+         |---|---|---|---|---|---|---|---|\n",
     );
+    let percent = |x: Option<f64>| x.map_or("-".to_string(), |s| format!("{s:.0}%"));
     for r in rows {
-        let share = r
-            .share_percent
-            .map_or("-".to_string(), |s| format!("{s:.0}%"));
+        let unrounded = match r.rmse_unrounded_lsb {
+            Some(rmse) => format!("{rmse:.2}, {}", percent(r.share_unrounded_percent)),
+            None => "-".to_string(),
+        };
         let _ = writeln!(
             s,
-            "| {} | {} | {} | {:.2} | {} | {:.2}% | {share} |",
-            r.pose, r.reference, r.technique, r.rmse_lsb, r.max_lsb, r.over_2_lsb_percent
+            "| {} | {} | {} | {:.2} | {} | {:.2}% | {} | {unrounded} |",
+            r.pose,
+            r.reference,
+            r.technique,
+            r.rmse_lsb,
+            r.max_lsb,
+            r.over_2_lsb_percent,
+            percent(r.share_percent)
         );
     }
     s
@@ -519,6 +580,10 @@ mod tests {
             over_4_lsb_percent: 0.0,
             squared_error_over_4_lsb_percent: 0.0,
             share_percent: None,
+            rmse_unrounded_lsb: Some(rmse_lsb / 2.0),
+            share_unrounded_percent: None,
+            rmse_unrounded_rgb: None,
+            rounding_lsb: None,
         };
         let mut rows = vec![
             row("a", NO_DIFFUSION, 2.0),
@@ -539,5 +604,20 @@ mod tests {
         assert_eq!(rows[1].share_percent, Some(75.0));
         assert_eq!(rows[3].share_percent, None);
         assert_eq!(rows[5].share_percent, Some(50.0));
+        assert_eq!(rows[1].share_unrounded_percent, Some(75.0));
+        assert_eq!(rows[3].share_unrounded_percent, None);
+        rows[1].rmse_unrounded_lsb = None;
+        fill_shares(&mut rows);
+        assert_eq!(rows[1].share_unrounded_percent, None);
+        assert_eq!(rows[1].share_percent, Some(75.0));
+    }
+
+    #[test]
+    fn the_rounding_disagreement_is_the_largest_step_over_the_head() {
+        let unrounded = [[0.5, 0.2, 1.0], [0.0, 0.0, 0.0]];
+        let rgba = [128, 51, 253, 255, 40, 40, 40, 255];
+        // 0.5 rounds to 128 and 0.2 to 51; 1.0 is 255, two off; the second
+        // pixel is not compared.
+        assert_eq!(rounding_disagreement(&unrounded, &rgba, &[true, false]), 2);
     }
 }

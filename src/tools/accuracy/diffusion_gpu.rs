@@ -2,17 +2,21 @@
 //! drawn by the app's own frame (src/gpu/frame.rs) in every diffusion
 //! technique, and once more shaded with the CPU reference's diffused
 //! irradiance (src/shading/diffusion.rs) through the `Texture` pass, all offscreen
-//! and read back as 8-bit images.
+//! and read back as 8-bit images; and, where a dialect writes highp floats,
+//! drawn again into a half-float target and read back before any 8-bit
+//! rounding.
 
 use glam::Vec3;
 use miniquad::{gl, RawId, RenderingBackend, TextureFormat, TextureId, TextureParams};
 
 use crate::assets::HeadAssets;
 use crate::gpu::frame::{Frame, HeadRenderer};
-use crate::gpu::gl::{context, textures};
+use crate::gpu::gl::context::{self, GlInfo};
+use crate::gpu::gl::textures;
 use crate::gpu::programs::physical::Pass;
 use crate::scene::camera::OrbitCamera;
 use crate::scene::shadow::SHADOW_MAP_SIZE;
+use crate::shading::glsl::Dialect;
 use crate::shading::technique::{Look, Technique};
 use crate::shading::Terms;
 use crate::util::png;
@@ -56,6 +60,11 @@ pub struct Outcome {
     pub float_targets: bool,
     /// Per pose, per shot: RGBA8, rows top first.
     pub images: Vec<Vec<Vec<u8>>>,
+    /// Per pose, per shot: the same frame before the 8-bit target rounds
+    /// it (RGB clamped to [0, 1] as that target clamps, stored at half
+    /// precision: steps of at most 1/8 LSB), rows top first; empty where no
+    /// dialect writes highp floats or no float target renders.
+    pub unrounded: Vec<Vec<Vec<[f32; 3]>>>,
     /// Per pose, the light's depth map the shots were drawn with (window
     /// depths), rows bottom first; None where none was drawn (no
     /// depth-only target renders).
@@ -63,21 +72,25 @@ pub struct Outcome {
 }
 
 /// Draws every shot of every pose offscreen, in the current context (the
-/// accuracy run's window, src/tools/accuracy/gpu.rs: one window per process).
-pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, String> {
+/// accuracy run's window, src/tools/accuracy/gpu.rs: one window per process);
+/// once more in `float_dialect`, unrounded, where it is given and differs
+/// from the app's (GLSL 100 writes mediump: fp16 whatever the target).
+pub fn work(
+    ctx: &mut dyn RenderingBackend,
+    req: &Request,
+    float_dialect: Dialect,
+) -> Result<Outcome, String> {
     let info = context::query(ctx, None);
     let mut heads = HeadRenderer::new(ctx, &info, &req.head)?;
+    let mut unrounded_heads = match float_dialect {
+        Dialect::Es100 => None,
+        dialect => Some(Unrounded::new(ctx, &info, dialect, req)?),
+    }
+    .filter(|u| u.heads.caps.float_targets);
     let (w, h) = (req.width, req.height);
-    let params = |format| TextureParams {
-        format,
-        width: w,
-        height: h,
-        ..Default::default()
-    };
-    let color = ctx.new_render_texture(params(TextureFormat::RGBA8));
-    let depth = ctx.new_render_texture(params(TextureFormat::Depth));
-    let pass = ctx.new_render_pass(color, Some(depth));
+    let (color, pass) = offscreen(ctx, TextureFormat::RGBA8, w, h);
     let mut images = Vec::new();
+    let mut unrounded = Vec::new();
     let mut depth_maps = Vec::new();
     for pose in &req.poses {
         let maps: Vec<u32> = pose
@@ -86,6 +99,7 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
             .map(|m| float_map(pose.map_size, m))
             .collect();
         let mut per_shot = Vec::new();
+        let mut per_unrounded = Vec::new();
         for shot in &req.shots {
             let (look, technique, head_pass, map) = match *shot {
                 Shot::Look(l, t) => (l, t, None, 0),
@@ -112,6 +126,14 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
             ctx.texture_read_pixels(color, &mut rgba);
             // GL reads rows bottom first; the report works top first.
             per_shot.push(png::flip_rows(&rgba, (w * 4) as usize));
+            if let Some(u) = &mut unrounded_heads {
+                u.heads
+                    .set_irradiance_map(TextureId::from_raw_id(RawId::OpenGl(map)));
+                per_unrounded.push(u.draw(ctx, &frame, w, h));
+            }
+        }
+        if unrounded_heads.is_some() {
+            unrounded.push(per_unrounded);
         }
         // Every shot has the pose's light, so the map is the last drawn.
         depth_maps.push(heads.depth_map_texture().and_then(|t| {
@@ -131,13 +153,87 @@ pub fn work(ctx: &mut dyn RenderingBackend, req: &Request) -> Result<Outcome, St
         images.push(per_shot);
     }
     ctx.delete_render_pass(pass);
+    if let Some(u) = unrounded_heads {
+        ctx.delete_render_pass(u.pass);
+    }
     Ok(Outcome {
         renderer: info.renderer,
         gl_version: info.version,
         float_targets: heads.caps.float_targets,
         images,
+        unrounded,
         depth_maps,
     })
+}
+
+/// A w x h colour target of `format` with a depth buffer, and its pass.
+fn offscreen(
+    ctx: &mut dyn RenderingBackend,
+    format: TextureFormat,
+    w: u32,
+    h: u32,
+) -> (TextureId, miniquad::RenderPass) {
+    let params = |format| TextureParams {
+        format,
+        width: w,
+        height: h,
+        ..Default::default()
+    };
+    let color = ctx.new_render_texture(params(format));
+    let depth = ctx.new_render_texture(params(TextureFormat::Depth));
+    (color, ctx.new_render_pass(color, Some(depth)))
+}
+
+/// The app's renderer in a dialect that writes highp floats, drawing into
+/// a half-float target.
+struct Unrounded {
+    heads: HeadRenderer,
+    color: TextureId,
+    pass: miniquad::RenderPass,
+}
+
+impl Unrounded {
+    fn new(
+        ctx: &mut dyn RenderingBackend,
+        info: &GlInfo,
+        dialect: Dialect,
+        req: &Request,
+    ) -> Result<Unrounded, String> {
+        let info = GlInfo {
+            dialect,
+            ..info.clone()
+        };
+        let heads = HeadRenderer::new(ctx, &info, &req.head)?;
+        let (color, pass) = offscreen(ctx, TextureFormat::RGBA16F, req.width, req.height);
+        Ok(Unrounded { heads, color, pass })
+    }
+
+    /// One frame, RGB clamped to [0, 1], rows top first.
+    fn draw(
+        &mut self,
+        ctx: &mut dyn RenderingBackend,
+        frame: &Frame,
+        w: u32,
+        h: u32,
+    ) -> Vec<[f32; 3]> {
+        let (wf, hf) = (w as f32, h as f32);
+        self.heads.draw(ctx, frame, Some(self.pass), wf, hf, None);
+        // SAFETY: only reads the GL name of a texture this struct owns.
+        let raw = unsafe { ctx.texture_raw_id(self.color) };
+        // Irrefutable but where miniquad also has Metal.
+        #[allow(irrefutable_let_patterns)]
+        let RawId::OpenGl(id) = raw
+        else {
+            return Vec::new();
+        };
+        let texels = textures::read_float_texture(id, w as i32, h as i32);
+        texels
+            .chunks_exact(w as usize)
+            .rev()
+            .flatten()
+            .map(|t| [0, 1, 2].map(|c| t[c].clamp(0.0, 1.0)))
+            .collect()
+    }
 }
 
 /// The reference map as a bilinear RGBA32F texture; the caller deletes it

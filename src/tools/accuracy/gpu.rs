@@ -223,7 +223,7 @@ impl AccuracyRun {
         let diffusion = req
             .diffusion
             .as_ref()
-            .map(|d| crate::tools::accuracy::diffusion_gpu::work(&mut *self.ctx, d));
+            .map(|d| crate::tools::accuracy::diffusion_gpu::work(&mut *self.ctx, d, float_dialect));
         Ok(Outcome {
             renderer: info.renderer,
             gl_version: info.version,
