@@ -73,8 +73,8 @@ pub struct Outcome {
 
 /// Draws every shot of every pose offscreen, in the current context (the
 /// accuracy run's window, src/tools/accuracy/gpu.rs: one window per process);
-/// once more in `float_dialect`, unrounded, where it is given and differs
-/// from the app's (GLSL 100 writes mediump: fp16 whatever the target).
+/// and once more in `float_dialect`, unrounded, unless that is GLSL 100,
+/// whose output is mediump (fp16 whatever the target).
 pub fn work(
     ctx: &mut dyn RenderingBackend,
     req: &Request,
