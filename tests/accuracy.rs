@@ -127,15 +127,17 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 /// Diffusion (docs/ACCURACY.md, "Diffusion"): every technique's final image against the brute-force
 /// reference (diffusion.csv, src/tools/accuracy/diffusion.rs), whose shadow
 /// is the light's depth map as the GPU draws it. Measured with --quick
-/// (256² reference texels, 256x256 frames) on llvmpipe:
-///   side-lit close-up: none 2.06 RMSE / 87 max, preintegrated 2.04 / 85,
-///   sss 11/17/25 1.66 / 1.62 / 1.59 (max 77-82), tsd 1.50, paper 64 / 113;
-///   three-quarter: none 2.26 / 66, preintegrated 2.25 / 66, sss 1.67-1.63,
-///   tsd 1.69.
+/// (256² reference texels, 256x256 frames resolved from 512x512) on
+/// llvmpipe:
+///   side-lit close-up: none 1.92 RMSE / 76 max, preintegrated 1.89 / 74,
+///   sss 11/17/25 1.52 / 1.50 / 1.49 (max 72-73), tsd 1.39, paper 64 / 113;
+///   three-quarter: none 1.89 / 41, preintegrated 1.88 / 41, sss 1.40-1.38,
+///   tsd 1.40.
 /// The same rows against the ray-cast reference are there too, and every
 /// row again for the frames before the 8-bit target rounds them
 /// (unrounded: 0.01-0.05 LSB lower in every row; the two dialects' frames
-/// within 1 LSB of each other).
+/// within 1 LSB of each other), and per pose the comparison's floor: no
+/// diffusion against the reference drawn without diffusion.
 /// What must hold: screen-space scattering is closer to the reference
 /// than no diffusion at all in every pose (the blur is what the reference
 /// does); the pre-integrated lookup is not farther than no diffusion (it
@@ -145,6 +147,7 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
     let text = std::fs::read_to_string(out.join("diffusion.csv")).expect("diffusion.csv");
     let mut rows: HashMap<(String, String), (f64, u32)> = HashMap::new();
     let mut ray_cast = 0;
+    let mut floors: HashMap<String, f64> = HashMap::new();
     let header: Vec<&str> = text.lines().next().unwrap_or("").split(',').collect();
     let column = |name: &str| {
         (header.iter().position(|h| *h == name)).unwrap_or_else(|| panic!("no {name}: {text}"))
@@ -168,10 +171,15 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
                 );
             }
             "ray cast" => ray_cast += 1,
+            "not diffused" => {
+                assert_eq!(f[2], "none (local)", "the floor row is no diffusion's: {l}");
+                floors.insert(f[0].to_string(), rmse);
+            }
             other => panic!("reference {other}: {l}"),
         }
     }
     assert_eq!(ray_cast, rows.len(), "a ray-cast row for each: {text}");
+    assert_eq!(floors.len(), 2, "a floor row per pose: {text}");
     let poses: std::collections::BTreeSet<String> = rows.keys().map(|k| k.0.clone()).collect();
     assert!(poses.len() >= 2, "{text}");
     for pose in &poses {
@@ -185,21 +193,30 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
         let (paper, _) = get("paper");
         for n in [11, 17, 25] {
             let (sss, _) = get(&format!("sss {n}"));
-            // Measured 0.41-0.58 LSB closer; 0.2 leaves room for noise.
+            // Measured 0.40-0.51 LSB closer; 0.2 leaves room for noise.
             assert!(sss < none - 0.2, "{pose}: sss {n} {sss} vs none {none}");
         }
-        // Texture-space diffusion: measured 0.60 and 0.61 LSB closer.
+        // Texture-space diffusion: measured 0.53 and 0.49 LSB closer.
         let (tsd, _) = get("tsd");
         assert!(tsd < none - 0.2, "{pose}: tsd {tsd} vs none {none}");
-        // Measured 0.01 closer in both poses.
+        // Measured 0.03 and 0.01 closer.
         assert!(
             pre <= none + 0.05,
             "{pose}: preintegrated {pre} vs none {none}"
         );
+        // The comparison's floor (no diffusion against the reference drawn
+        // without it) is below what the comparison scores: measured 1.64 /
+        // 1.53 against 1.92 / 1.89 with --quick's 2.3 mm texels, 0.34 /
+        // 0.44 against 0.98 / 1.08 in the full run.
+        let floor = floors[pose];
+        assert!(
+            floor > 0.0 && floor < none - 0.1,
+            "{pose}: floor {floor} vs none {none}"
+        );
         // Measured 28 and 64 LSB.
         assert!(paper > 10.0 * none, "{pose}: paper {paper} vs none {none}");
         // A local shading difference is never a few LSB over the whole
-        // head: the techniques stay within 3 LSB RMSE (measured max 2.54).
+        // head: the techniques stay within 3 LSB RMSE (measured max 1.92).
         assert!(none < 3.0 && pre < 3.0, "{pose}: {none} {pre}");
     }
     for f in [

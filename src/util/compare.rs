@@ -1,6 +1,7 @@
 //! Comparing two 8-bit images, pixel by pixel, and drawing where they
 //! differ: the one comparison the accuracy report, the benchmark and the
-//! golden-image tests share.
+//! golden-image tests share; and resolving a supersampled frame to the
+//! size compared.
 
 /// The difference of two images over the pixels compared, channel by
 /// channel (red, green, blue; alpha is ignored).
@@ -159,6 +160,45 @@ pub fn heat_map(width: u32, height: u32, err: &[f64], mask: &[bool]) -> Vec<u8> 
     out
 }
 
+/// A frame drawn `factor` times larger in each direction (`width` x
+/// `height`, `channels` values a pixel), resolved to the compared size by
+/// the mean of each `factor` x `factor` block, as a supersampled target
+/// resolves: each pixel the mean over its area, not the value at its
+/// centre. Rows in either order; a partial block at the edge is dropped.
+pub fn resolve(data: &[f32], channels: usize, width: u32, height: u32, factor: u32) -> Vec<f32> {
+    let (w, h, f) = (width as usize, height as usize, factor.max(1) as usize);
+    let (ow, oh) = (w / f, h / f);
+    let mut out = vec![0.0f32; ow * oh * channels];
+    for y in 0..oh * f {
+        for x in 0..ow * f {
+            let (src, dst) = ((y * w + x) * channels, ((y / f) * ow + x / f) * channels);
+            for c in 0..channels {
+                out[dst + c] += data[src + c];
+            }
+        }
+    }
+    let n = (f * f) as f32;
+    out.iter_mut().for_each(|v| *v /= n);
+    out
+}
+
+/// [`resolve`] of an RGBA8 frame, each mean rounded to the nearest level
+/// (what an 8-bit resolve target stores).
+pub fn resolve_rgba8(rgba: &[u8], width: u32, height: u32, factor: u32) -> Vec<u8> {
+    let data: Vec<f32> = rgba.iter().map(|&b| b as f32).collect();
+    let out = resolve(&data, 4, width, height, factor);
+    out.iter()
+        .map(|v| v.round().clamp(0.0, 255.0) as u8)
+        .collect()
+}
+
+/// [`resolve`] of an RGB float frame.
+pub fn resolve_rgb(rgb: &[[f32; 3]], width: u32, height: u32, factor: u32) -> Vec<[f32; 3]> {
+    let data: Vec<f32> = rgb.iter().flatten().copied().collect();
+    let out = resolve(&data, 3, width, height, factor);
+    out.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -194,6 +234,29 @@ mod tests {
         assert_eq!(d.squared_share_over(&a, &b, 4, 6), 0.0);
         let same = Diff::of(&a, &a, 4, None);
         assert_eq!(same.squared_share_over(&a, &a, 4, 4), 0.0);
+    }
+
+    #[test]
+    fn a_resolve_is_the_mean_of_each_block() {
+        // 4 x 2 RGBA8 pixels to 2 x 1: the left block's red 0, 10, 20, 31
+        // is 15.25, stored 15; the right block is flat.
+        let mut rgba = vec![0u8; 4 * 2 * 4];
+        for (i, r) in [0u8, 10, 200, 200, 20, 31, 200, 200].iter().enumerate() {
+            rgba[4 * i] = *r;
+            rgba[4 * i + 3] = 255;
+        }
+        let out = resolve_rgba8(&rgba, 4, 2, 2);
+        assert_eq!(out, vec![15, 0, 0, 255, 200, 0, 0, 255]);
+        let rgb = [
+            [0.0, 1.0, 0.5],
+            [1.0, 1.0, 0.5],
+            [0.0, 0.0, 0.5],
+            [1.0, 0.0, 0.5],
+        ];
+        assert_eq!(resolve_rgb(&rgb, 2, 2, 2), vec![[0.5, 0.5, 0.5]]);
+        // A factor of 1 changes nothing; an odd edge is dropped.
+        assert_eq!(resolve_rgb(&rgb, 2, 2, 1), rgb.to_vec());
+        assert_eq!(resolve(&[1.0, 2.0, 3.0], 1, 3, 1, 2).len(), 0);
     }
 
     #[test]

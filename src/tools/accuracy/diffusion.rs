@@ -26,6 +26,14 @@ pub const MAP_SIZE_QUICK: u32 = 256;
 /// The frame's size: full and `--quick`.
 pub const FRAME_SIZE: (u32, u32) = (640, 640);
 pub const FRAME_SIZE_QUICK: (u32, u32) = (256, 256);
+/// Each frame is drawn this many times larger in each direction and
+/// resolved to its size by the mean of each block (util/compare.rs
+/// resolve): a pixel is compared as the mean over its area. At one sample
+/// a pixel, the two sides sample the normal map's relief differently (the
+/// reference E at texel centres, filtered bilinearly; the GPU E at each
+/// pixel centre from the mipmapped normal map), and that aliasing, not
+/// diffusion, held much of the floor (docs/ACCURACY.md).
+pub const SUPERSAMPLE: u32 = 2;
 
 /// The poses compared: name, camera (yaw, pitch, distance mm), light
 /// (azimuth, elevation, distance mm). A close-up lit from the side, where
@@ -86,8 +94,21 @@ impl Visibility {
 /// The reference shots' name.
 const REFERENCE: &str = "reference";
 
+/// The reference drawn without its diffusion: the depth-map-shadowed E of
+/// the same texels, through the same texture and pass. No diffusion drawn
+/// per pixel differs from it only by how each side samples the surface
+/// (E at texel centres, filtered bilinearly, against E at every pixel from
+/// the filtered normal map): the comparison's floor, which a technique's
+/// error carries too.
+pub const UNDIFFUSED: &str = "reference, not diffused";
+/// The floor rows' reference name.
+pub const FLOOR: &str = "not diffused";
+/// Where the undiffused map sits among each pose's maps: after one per
+/// [`Visibility`].
+const UNDIFFUSED_MAP: usize = Visibility::ALL.len();
+
 /// The shots, by name, in the order of the report: the references first,
-/// one per [`Visibility`].
+/// one per [`Visibility`], then the undiffused one.
 pub fn shots() -> Vec<(String, Shot)> {
     let t = compared_technique();
     let mut out: Vec<(String, Shot)> = Visibility::ALL
@@ -96,6 +117,7 @@ pub fn shots() -> Vec<(String, Shot)> {
         .map(|(k, v)| (v.shot_name(), Shot::Reference(t, k)))
         .collect();
     out.extend([
+        (UNDIFFUSED.to_string(), Shot::Reference(t, UNDIFFUSED_MAP)),
         (NO_DIFFUSION.to_string(), Shot::Local(t)),
         ("paper".to_string(), Shot::Look(Look::Paper, t)),
         ("corrected".to_string(), Shot::Look(Look::Corrected, t)),
@@ -153,7 +175,8 @@ fn light(l: [f32; 3]) -> Vec3 {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
     pub pose: &'static str,
-    /// The reference's visibility ([`Visibility::name`]).
+    /// The reference's visibility ([`Visibility::name`]), or [`FLOOR`]:
+    /// no diffusion against the undiffused reference.
     pub reference: &'static str,
     pub technique: String,
     pub rmse_lsb: f64,
@@ -192,12 +215,12 @@ fn fill_shares(rows: &mut [Row]) {
     type Base = (&'static str, &'static str, f64, Option<f64>);
     let none: Vec<Base> = rows
         .iter()
-        .filter(|r| r.technique == NO_DIFFUSION)
+        .filter(|r| r.technique == NO_DIFFUSION && r.reference != FLOOR)
         .map(|r| (r.pose, r.reference, r.rmse_lsb, r.rmse_unrounded_lsb))
         .collect();
     let share =
         |base: Option<f64>, rmse: f64| base.filter(|&b| b > 0.0).map(|b| 100.0 * (1.0 - rmse / b));
-    for r in rows.iter_mut() {
+    for r in rows.iter_mut().filter(|r| r.reference != FLOOR) {
         let base = none
             .iter()
             .find(|(p, v, ..)| *p == r.pose && *v == r.reference);
@@ -206,6 +229,41 @@ fn fill_shares(rows: &mut [Row]) {
             .rmse_unrounded_lsb
             .and_then(|rmse| share(base.and_then(|n| n.3), rmse));
     }
+}
+
+/// Per pose, the comparison's floor against what it scores: no diffusion
+/// against the undiffused reference and against the depth-map reference,
+/// and the share a technique would have if the floor were its only error,
+/// 1 - floor / RMSE(no diffusion): 8-bit, then unrounded where drawn.
+pub fn floor_lines(rows: &[Row]) -> Vec<String> {
+    let find = |pose: &str, reference: &str| {
+        rows.iter()
+            .find(|r| r.pose == pose && r.reference == reference && r.technique == NO_DIFFUSION)
+    };
+    let poses = rows.iter().filter(|r| r.reference == FLOOR);
+    poses
+        .filter_map(|floor| {
+            let none = find(floor.pose, Visibility::DepthMap.name())?;
+            let left = |f: f64, n: f64| 100.0 * (1.0 - f / n);
+            let unrounded = match (floor.rmse_unrounded_lsb, none.rmse_unrounded_lsb) {
+                (Some(f), Some(n)) if n > 0.0 => {
+                    format!(" (unrounded {f:.2} against {n:.2}: {:.0} %)", left(f, n))
+                }
+                _ => String::new(),
+            };
+            (none.rmse_lsb > 0.0).then(|| {
+                format!(
+                    "diffusion, {}: the comparison's floor: no diffusion is {:.2} LSB from the \
+                     reference drawn without diffusion, {:.2} from the reference; a technique \
+                     whose only error were the floor would capture {:.0} %{unrounded}",
+                    floor.pose,
+                    floor.rmse_lsb,
+                    none.rmse_lsb,
+                    left(floor.rmse_lsb, none.rmse_lsb)
+                )
+            })
+        })
+        .collect()
 }
 
 /// Pixels that are not the background in the reference: the head.
@@ -255,25 +313,26 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
         .map(|((_, c, l), depth_map)| {
             let light = light(*l);
             let lit = diffusion::irradiance(&texels, light, [intensity; 3]);
-            let maps = Visibility::ALL
-                .iter()
-                .map(|v| {
-                    let mut e = lit.clone();
-                    match v {
-                        // No depth map (a light at or inside the head's
-                        // sphere): the real-time looks cast no shadow either.
-                        Visibility::DepthMap => {
-                            if let Some(map) = depth_map {
-                                diffusion::shadow_mapped(&texels, map, &mut e);
-                            }
-                        }
-                        Visibility::RayCast => {
-                            diffusion::shadow(&texels, &occluders, light, &mut e)
+            let shadowed = |v: &Visibility| {
+                let mut e = lit.clone();
+                match v {
+                    // No depth map (a light at or inside the head's
+                    // sphere): the real-time looks cast no shadow either.
+                    Visibility::DepthMap => {
+                        if let Some(map) = depth_map {
+                            diffusion::shadow_mapped(&texels, map, &mut e);
                         }
                     }
-                    diffusion::to_texture(&texels, &diffusion::diffuse(&texels, &e))
-                })
+                    Visibility::RayCast => diffusion::shadow(&texels, &occluders, light, &mut e),
+                }
+                e
+            };
+            let mut maps: Vec<Vec<[f32; 3]>> = Visibility::ALL
+                .iter()
+                .map(|v| diffusion::to_texture(&texels, &diffusion::diffuse(&texels, &shadowed(v))))
                 .collect();
+            let undiffused = shadowed(&Visibility::DepthMap);
+            maps.push(diffusion::to_texture(&texels, &undiffused));
             Pose {
                 camera: camera(*c),
                 light,
@@ -288,8 +347,8 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
             head: head.clone(),
             poses,
             shots: shots.iter().map(|s| s.1).collect(),
-            width: w,
-            height: h,
+            width: w * SUPERSAMPLE,
+            height: h * SUPERSAMPLE,
         },
         shot_names: shots.into_iter().map(|s| s.0).collect(),
         depth_maps,
@@ -301,10 +360,28 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
 /// Compares every shot with the reference, writes the images, heat maps
 /// and `diffusion.csv` into `out`, prints the table, returns the rows.
 pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, String> {
-    let (w, h) = (p.request.width, p.request.height);
+    let (drawn_w, drawn_h) = (p.request.width, p.request.height);
+    let (w, h) = (drawn_w / SUPERSAMPLE, drawn_h / SUPERSAMPLE);
+    let resolved: Vec<Vec<Vec<u8>>> = outcome
+        .images
+        .iter()
+        .map(|pose| {
+            let each = |img: &Vec<u8>| compare::resolve_rgba8(img, drawn_w, drawn_h, SUPERSAMPLE);
+            pose.iter().map(each).collect()
+        })
+        .collect();
+    let resolved_unrounded: Vec<Vec<Vec<[f32; 3]>>> = outcome
+        .unrounded
+        .iter()
+        .map(|pose| {
+            let each =
+                |img: &Vec<[f32; 3]>| compare::resolve_rgb(img, drawn_w, drawn_h, SUPERSAMPLE);
+            pose.iter().map(each).collect()
+        })
+        .collect();
     println!(
         "diffusion: brute-force reference at {}² texels, {} poses, in {:.1} s; \
-         frames {w}x{h} on {}{}",
+         frames {w}x{h} ({drawn_w}x{drawn_h} resolved) on {}{}",
         p.map_size,
         POSES.len(),
         p.reference_s,
@@ -317,40 +394,68 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
     );
     depth_map_agreement(p, outcome, out)?;
     let mut rows = Vec::new();
-    let references = Visibility::ALL.len();
-    for (k, ((pose, _, _), images)) in POSES.iter().zip(&outcome.images).enumerate() {
-        let unrounded = outcome.unrounded.get(k);
+    // The shots after the references (the undiffused one included) are the
+    // techniques.
+    let references = Visibility::ALL.len() + 1;
+    let index = |name: &str| p.shot_names.iter().position(|n| n == name);
+    let (Some(undiffused), Some(none)) = (index(UNDIFFUSED), index(NO_DIFFUSION)) else {
+        return Err("diffusion: no undiffused reference or no-diffusion shot".to_string());
+    };
+    // What each reference is compared with: (reference shot, its name, the
+    // heat maps' prefix, the shots held against it).
+    let techniques: Vec<usize> = (references..p.shot_names.len()).collect();
+    let mut comparisons: Vec<(usize, &'static str, String, Vec<usize>)> = Visibility::ALL
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let prefix = match v {
+                Visibility::DepthMap => String::new(),
+                v => format!("{}_", file_name(v.name())),
+            };
+            (i, v.name(), prefix, techniques.clone())
+        })
+        .collect();
+    comparisons.push((
+        undiffused,
+        FLOOR,
+        format!("{}_", file_name(FLOOR)),
+        vec![none],
+    ));
+    for (k, ((pose, _, _), images)) in POSES.iter().zip(&resolved).enumerate() {
+        let unrounded = resolved_unrounded.get(k);
         for (name, img) in p.shot_names.iter().zip(images) {
             // The run's own out folder: a later run replaces its images.
             let shot = Picture::rgba(w, h, Rows::TopDown, img);
             let path = out.join(format!("diffusion_{pose}_{}.png", file_name(name)));
             png::write(&path, &shot, Existing::Replace)?;
         }
-        for (i, (v, reference)) in Visibility::ALL.iter().zip(images).enumerate() {
+        for (i, against, prefix, shots) in &comparisons {
+            let reference = &images[*i];
             let mask = head_mask(reference);
-            let unrounded_reference = unrounded.map(|u| &u[i]);
-            let shots = p.shot_names.iter().zip(images).enumerate().skip(references);
-            for (s, (name, img)) in shots {
+            let unrounded_reference = unrounded.map(|u| &u[*i]);
+            let drawn_mask = head_mask(&outcome.images[k][*i]);
+            for &s in shots {
+                let (name, img) = (&p.shot_names[s], &images[s]);
                 let diff = Diff::of(reference, img, 4, Some(&mask));
                 let unrounded_rmse = unrounded
                     .zip(unrounded_reference)
                     .map(|(u, r)| compare::rmse_unrounded(r, &u[s], &mask));
-                let rounding_lsb = unrounded.map(|u| rounding_disagreement(&u[s], img, &mask));
+                // How far the two dialects draw apart: on the frames as drawn.
+                let rounding_lsb = outcome.unrounded.get(k).map(|u| {
+                    let drawn = &outcome.images[k][s];
+                    rounding_disagreement(&u[s], drawn, &drawn_mask)
+                });
                 let err: Vec<f64> = diff.worst.iter().map(|&e| e as f64).collect();
                 let heat = heat_map(w, h, &err, &mask);
                 let heat = Picture::rgba(w, h, Rows::TopDown, &heat);
-                let against = match v {
-                    Visibility::DepthMap => String::new(),
-                    v => format!("{}_", file_name(v.name())),
-                };
                 let path = out.join(format!(
-                    "heat_diffusion_{pose}_{against}{}.png",
+                    "heat_diffusion_{pose}_{prefix}{}.png",
                     file_name(name)
                 ));
                 png::write(&path, &heat, Existing::Replace)?;
                 rows.push(Row {
                     pose,
-                    reference: v.name(),
+                    reference: against,
                     technique: name.clone(),
                     rmse_lsb: diff.rmse(),
                     max_lsb: diff.max,
@@ -406,6 +511,9 @@ pub fn report(p: &Prepared, outcome: &Outcome, out: &Path) -> Result<Vec<Row>, S
     std::fs::write(out.join("diffusion.csv"), csv)
         .map_err(|e| format!("{}: {e}", out.display()))?;
     print!("{}", table(&rows));
+    for line in floor_lines(&rows) {
+        println!("{line}");
+    }
     Ok(rows)
 }
 
@@ -537,7 +645,13 @@ mod tests {
         }
         assert_eq!(s[0].0, "reference");
         assert_eq!(file_name(&s[1].0), "reference_ray_cast");
-        assert!(!matches!(s[Visibility::ALL.len()].1, Shot::Reference(..)));
+        let undiffused = Visibility::ALL.len();
+        assert_eq!(s[undiffused].0, UNDIFFUSED);
+        assert!(matches!(
+            s[undiffused].1,
+            Shot::Reference(_, UNDIFFUSED_MAP)
+        ));
+        assert!(!matches!(s[undiffused + 1].1, Shot::Reference(..)));
         for n in crate::shading::technique::SSS_SAMPLE_COUNTS {
             assert!(s.iter().any(|(name, _)| *name == format!("sss {n}")));
         }
@@ -568,11 +682,11 @@ mod tests {
         assert!((a.max_mm - mm).abs() < 1e-4, "{} {mm}", a.max_mm);
     }
 
-    #[test]
-    fn the_share_is_one_minus_the_rmse_ratio_per_pose_and_reference() {
-        let row = |pose, technique: &str, rmse_lsb| Row {
+    /// A row of `rmse_lsb` (unrounded: half of it) and nothing else.
+    fn scored(pose: &'static str, reference: &'static str, technique: &str, rmse_lsb: f64) -> Row {
+        Row {
             pose,
-            reference: "depth map",
+            reference,
             technique: technique.to_string(),
             rmse_lsb,
             max_lsb: 0,
@@ -584,7 +698,12 @@ mod tests {
             share_unrounded_percent: None,
             rmse_unrounded_rgb: None,
             rounding_lsb: None,
-        };
+        }
+    }
+
+    #[test]
+    fn the_share_is_one_minus_the_rmse_ratio_per_pose_and_reference() {
+        let row = |pose, technique: &str, rmse_lsb| scored(pose, "depth map", technique, rmse_lsb);
         let mut rows = vec![
             row("a", NO_DIFFUSION, 2.0),
             row("a", "sss 17", 0.5),
@@ -610,6 +729,28 @@ mod tests {
         fill_shares(&mut rows);
         assert_eq!(rows[1].share_unrounded_percent, None);
         assert_eq!(rows[1].share_percent, Some(75.0));
+    }
+
+    #[test]
+    fn the_floor_has_no_share_and_says_what_it_leaves_of_one() {
+        let row = |reference, rmse_lsb| scored("a", reference, NO_DIFFUSION, rmse_lsb);
+        let mut rows = vec![row(Visibility::DepthMap.name(), 2.0), row(FLOOR, 0.5)];
+        fill_shares(&mut rows);
+        assert_eq!(rows[0].share_percent, Some(0.0));
+        assert_eq!(rows[1].share_percent, None);
+        assert_eq!(rows[1].share_unrounded_percent, None);
+        let lines = floor_lines(&rows);
+        assert_eq!(lines.len(), 1);
+        assert!(lines[0].contains("0.50 LSB"), "{}", lines[0]);
+        assert!(lines[0].contains("capture 75 %"), "{}", lines[0]);
+        assert!(
+            lines[0].contains("unrounded 0.25 against 1.00: 75 %"),
+            "{}",
+            lines[0]
+        );
+        // A pose where no diffusion is exact has nothing to divide by.
+        rows[0].rmse_lsb = 0.0;
+        assert!(floor_lines(&rows).is_empty());
     }
 
     #[test]
