@@ -313,7 +313,8 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
         .map(|((_, c, l), depth_map)| {
             let light = light(*l);
             let lit = diffusion::irradiance(&texels, light, [intensity; 3]);
-            let shadowed = |v: &Visibility| {
+            // E as each reference shadows it, one per Visibility.
+            let shadowed = Visibility::ALL.map(|v| {
                 let mut e = lit.clone();
                 match v {
                     // No depth map (a light at or inside the head's
@@ -326,13 +327,17 @@ pub fn prepare(head: &HeadAssets, quick: bool) -> Prepared {
                     Visibility::RayCast => diffusion::shadow(&texels, &occluders, light, &mut e),
                 }
                 e
-            };
-            let mut maps: Vec<Vec<[f32; 3]>> = Visibility::ALL
+            });
+            let mut maps: Vec<Vec<[f32; 3]>> = shadowed
                 .iter()
-                .map(|v| diffusion::to_texture(&texels, &diffusion::diffuse(&texels, &shadowed(v))))
+                .map(|e| diffusion::to_texture(&texels, &diffusion::diffuse(&texels, e)))
                 .collect();
-            let undiffused = shadowed(&Visibility::DepthMap);
-            maps.push(diffusion::to_texture(&texels, &undiffused));
+            let depth_mapped = Visibility::ALL
+                .iter()
+                .position(|v| *v == Visibility::DepthMap);
+            if let Some(k) = depth_mapped {
+                maps.push(diffusion::to_texture(&texels, &shadowed[k]));
+            }
             Pose {
                 camera: camera(*c),
                 light,

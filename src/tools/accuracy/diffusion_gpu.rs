@@ -137,16 +137,8 @@ pub fn work(
         }
         // Every shot has the pose's light, so the map is the last drawn.
         depth_maps.push(heads.depth_map_texture().and_then(|t| {
-            // SAFETY: only reads the GL name of a texture the renderer owns.
-            let raw = unsafe { ctx.texture_raw_id(t) };
-            // Irrefutable but where miniquad also has Metal.
-            #[allow(irrefutable_let_patterns)]
-            let RawId::OpenGl(id) = raw
-            else {
-                return None;
-            };
             let n = SHADOW_MAP_SIZE as i32;
-            Some(textures::read_depth_texture(id, n, n))
+            gl_name(ctx, t).map(|id| textures::read_depth_texture(id, n, n))
         }));
         // SAFETY: texture names float_map created and nothing else holds.
         unsafe { gl::glDeleteTextures(maps.len() as i32, maps.as_ptr()) };
@@ -164,6 +156,19 @@ pub fn work(
         unrounded,
         depth_maps,
     })
+}
+
+/// The GL name of `texture`; None on a backend that is not GL.
+fn gl_name(ctx: &mut dyn RenderingBackend, texture: TextureId) -> Option<u32> {
+    // SAFETY: only reads the name of a texture the context holds.
+    let raw = unsafe { ctx.texture_raw_id(texture) };
+    // Irrefutable but where miniquad also has Metal.
+    #[allow(irrefutable_let_patterns)]
+    let RawId::OpenGl(id) = raw
+    else {
+        return None;
+    };
+    Some(id)
 }
 
 /// A w x h colour target of `format` with a depth buffer, and its pass.
@@ -218,12 +223,7 @@ impl Unrounded {
     ) -> Vec<[f32; 3]> {
         let (wf, hf) = (w as f32, h as f32);
         self.heads.draw(ctx, frame, Some(self.pass), wf, hf, None);
-        // SAFETY: only reads the GL name of a texture this struct owns.
-        let raw = unsafe { ctx.texture_raw_id(self.color) };
-        // Irrefutable but where miniquad also has Metal.
-        #[allow(irrefutable_let_patterns)]
-        let RawId::OpenGl(id) = raw
-        else {
+        let Some(id) = gl_name(ctx, self.color) else {
             return Vec::new();
         };
         let texels = textures::read_float_texture(id, w as i32, h as i32);
