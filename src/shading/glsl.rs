@@ -583,9 +583,10 @@ pub fn sss_blur_sources(dialect: Dialect, max_samples: usize) -> (String, String
 pub const UV_MAX_TAPS: usize = 32;
 pub const STRETCH_LOG2_RANGE: (f32, f32) = (4.0, 14.0);
 
-/// A pass of texture-space diffusion (shaders/uv_blur.frag): a 1-D blur
-/// `taps` wide (a compile-time count: see the shader's loop), which with
-/// `combine` also sums the levels (the last pass).
+/// A pass of texture-space diffusion (shaders/uv_blur.frag): a 1-D blur of
+/// both levels `taps` wide (a compile-time count: see the shader's loop);
+/// without `combine` the first, along u, from the irradiance; with it the
+/// second, along v, which also normalises and sums the levels.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct UvPass {
     pub taps: usize,

@@ -3,11 +3,11 @@
 //! (shaders/uv_geometry.frag: position, normal-mapped normal, vertex
 //! normal), the irradiance lit from them in UV space
 //! (skin_physical.frag PASS_UV_IRRADIANCE, a full-screen quad: the mesh is
-//! not drawn again), blurred by the profile's two widest Gaussians one
-//! after the other (shaders/uv_blur.frag), and summed with the profile's
-//! weights into one map, D[E], that the head pass reads at its texture
-//! coordinates. The narrow four (σ ≤ 0.75 mm, under half a texel) are
-//! taken as the irradiance itself.
+//! not drawn again), blurred by the profile's two widest Gaussians at once
+//! in one separable pair of passes (shaders/uv_blur.frag), and summed with
+//! the profile's weights into one map, D[E], that the head pass reads at
+//! its texture coordinates. The narrow four (σ ≤ 0.75 mm, under half a
+//! texel) are taken as the irradiance itself.
 //!
 //! The map depends on the light and the head only, not on the camera: it is
 //! redrawn when the light, its colour or the switches that change E change,
@@ -47,6 +47,13 @@ pub const BLURRED_GAUSSIANS: [usize; LEVELS] = [4, 5];
 /// Blurred levels.
 pub const LEVELS: usize = 2;
 
+/// The one channel the blurred levels carry: red, as uv_blur.frag writes
+/// it. The two widest Gaussians weigh 0.358 and 0.078 in red, 0.004 and 0
+/// in green, nothing in blue (profile::WEIGHTS), so one RGBA target holds
+/// both levels of red with their coverage, and green's 0.004 is taken
+/// unblurred with the narrow Gaussians.
+const BLURRED_CHANNEL: usize = 0;
+
 /// Rings of texels around each island that the stretch map is extended
 /// into, so that a blur centred in a gap next to an island measures its
 /// kernel with the island's stretch.
@@ -56,13 +63,12 @@ const STRETCH_DILATION_RINGS: u32 = 8;
 const REACH_SIGMAS: f64 = 3.0;
 
 uniform_block! {
-    /// One blur pass; the last one also weighs the levels (the unblurred
+    /// One blur pass; the second also weighs the levels (the unblurred
     /// level's share is the head pass's u_local).
     pub struct BlurUniforms {
         u_step: [f32; 4] = Float4,
         u_kernel: [[f32; 4]; UV_MAX_TAPS] = Float4[UV_MAX_TAPS],
-        u_weight1: [f32; 4] = Float4,
-        u_weight2: [f32; 4] = Float4,
+        u_weights: [f32; 4] = Float4,
     }
 }
 
@@ -99,26 +105,24 @@ pub fn irradiance_meta() -> ShaderMeta {
     }
 }
 
-/// A blur pass's images; with `combine` also the unblurred irradiance and
-/// the first level.
-pub fn blur_meta(combine: bool) -> ShaderMeta {
-    let mut images = vec!["u_source".to_string(), "u_stretch".to_string()];
-    if combine {
-        images.extend(["u_level0".to_string(), "u_level1".to_string()]);
-    }
+/// A blur pass's images.
+pub fn blur_meta() -> ShaderMeta {
     ShaderMeta {
-        images,
+        images: vec!["u_source".to_string(), "u_stretch".to_string()],
         uniforms: BlurUniforms::layout(),
     }
 }
 
-/// One Gaussian's separable kernel, sampled every `spacing_mm` over ±3σ:
-/// each tap the Gaussian's mass over its span (the end taps with the
-/// tails). (weight, offset mm) per tap, at most [`UV_MAX_TAPS`].
-pub fn gaussian_kernel(variance_mm2: f64, spacing_mm: f64) -> Vec<[f32; 4]> {
-    let sigma = variance_mm2.sqrt();
-    let spacing = spacing_mm.max(2.0 * REACH_SIGMAS * sigma / (UV_MAX_TAPS - 1) as f64);
-    let half = ((REACH_SIGMAS * sigma / spacing).ceil() as usize).min((UV_MAX_TAPS - 1) / 2);
+/// The levels' separable kernels on one grid of taps `spacing_mm` apart,
+/// reaching ±3σ of the wider level, so that each tap is one fetch for both:
+/// per tap (level 1's weight, offset mm, level 2's weight, 0), each weight
+/// its Gaussian's mass over the tap's span (the end taps with the tails).
+/// At most [`UV_MAX_TAPS`] taps.
+pub fn level_kernels(spacing_mm: f64) -> Vec<[f32; 4]> {
+    let sigmas = level_variances().map(f64::sqrt);
+    let widest = sigmas[LEVELS - 1];
+    let spacing = spacing_mm.max(2.0 * REACH_SIGMAS * widest / (UV_MAX_TAPS - 1) as f64);
+    let half = ((REACH_SIGMAS * widest / spacing).ceil() as usize).min((UV_MAX_TAPS - 1) / 2);
     let n = 2 * half + 1;
     (0..n)
         .map(|i| {
@@ -133,35 +137,40 @@ pub fn gaussian_kernel(variance_mm2: f64, spacing_mm: f64) -> Vec<[f32; 4]> {
             } else {
                 x + 0.5 * spacing
             };
-            let w = profile::normal_cdf(hi / sigma) - profile::normal_cdf(lo / sigma);
-            [w as f32, x as f32, 0.0, 0.0]
+            let mass =
+                |sigma: f64| profile::normal_cdf(hi / sigma) - profile::normal_cdf(lo / sigma);
+            [
+                mass(sigmas[0]) as f32,
+                x as f32,
+                mass(sigmas[1]) as f32,
+                0.0,
+            ]
         })
         .collect()
 }
 
 /// The levels' weights per channel: the unblurred level carries the
-/// Gaussians before the first blurred one; each blurred level its own.
+/// Gaussians before the first blurred one, and in the channels other than
+/// [`BLURRED_CHANNEL`] the blurred ones too; each blurred level its own.
 pub fn level_weights() -> [[f32; 3]; LEVELS + 1] {
-    let first = BLURRED_GAUSSIANS[0];
     let mut w = [[0.0f32; 3]; LEVELS + 1];
     for (c, weights) in profile::WEIGHTS.iter().enumerate() {
-        w[0][c] = weights[..first].iter().sum::<f64>() as f32;
-        for (l, &g) in BLURRED_GAUSSIANS.iter().enumerate() {
-            w[l + 1][c] = weights[g] as f32;
+        let mut unblurred: f64 = weights.iter().sum();
+        if c == BLURRED_CHANNEL {
+            for (l, &g) in BLURRED_GAUSSIANS.iter().enumerate() {
+                w[l + 1][c] = weights[g] as f32;
+                unblurred -= weights[g];
+            }
         }
+        w[0][c] = unblurred as f32;
     }
     w
 }
 
-/// The variance each level's blur adds to the one before it, mm².
+/// Each level's variance, mm²: its Gaussian's, blurred from the irradiance
+/// directly.
 pub fn level_variances() -> [f64; LEVELS] {
-    let v = profile::VARIANCES_MM2;
-    let mut prev = 0.0;
-    BLURRED_GAUSSIANS.map(|g| {
-        let inc = v[g] - prev;
-        prev = v[g];
-        inc
-    })
+    BLURRED_GAUSSIANS.map(|g| profile::VARIANCES_MM2[g])
 }
 
 /// The stretch map as the blur reads it: log2 of mm per unit of u and of v,
@@ -277,7 +286,7 @@ pub struct TextureSpace {
     /// targets live on in `blurs`' passes.
     irradiance: Target,
     diffused: Target,
-    /// Per level, along u then along v; the last also sums the levels.
+    /// Along u, then along v summing the levels.
     blurs: Vec<BlurPass>,
     drawn: Option<Drawn>,
 }
@@ -342,93 +351,49 @@ impl TextureSpace {
         // texels: linear.
         let irradiance = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
         let scratch = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
-        let first = new_target(ctx, TSD_SIZE, FilterMode::Nearest);
         let diffused = new_target(ctx, TSD_SIZE, FilterMode::Linear);
         let quad = quad::unit_quad(ctx);
-        let reading = |images: Vec<TextureId>| {
+        let reading = |source: TextureId| {
             let mut b = quad.clone();
-            b.images = images;
+            b.images = vec![source, stretch];
             b
         };
-        let weight = |i: usize| {
-            let [r, g, b] = level_weights()[i];
-            [r, g, b, 0.0]
-        };
-        // A pipeline per tap count and kind (levels of one count share it).
-        let mut pipelines: Vec<(UvPass, Pipeline)> = Vec::new();
-        let mut pipeline = |ctx: &mut dyn RenderingBackend, pass: UvPass| {
-            if let Some(&(_, p)) = pipelines.iter().find(|(k, _)| *k == pass) {
-                return Ok(p);
+        let kernel = level_kernels(spacing_mm);
+        let taps = kernel.len();
+        let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
+        k[..taps].copy_from_slice(&kernel);
+        let w = level_weights();
+        let c = BLURRED_CHANNEL;
+        let uniforms = |axis: usize| {
+            let mut step = [0.0; 4];
+            step[axis] = 1.0;
+            BlurUniforms {
+                u_step: step,
+                u_kernel: k,
+                u_weights: [w[1][c], w[2][c], 0.0, 0.0],
             }
-            let what = format!("blur, {} taps, combine {}", pass.taps, pass.combine);
-            let p = post::fullscreen_pipeline(
-                ctx,
-                glsl::uv_blur_sources(dialect, pass),
-                blur_meta(pass.combine),
-                &label(&what),
-            )?;
-            pipelines.push((pass, p));
-            Ok::<Pipeline, String>(p)
         };
-        // Level 1: the irradiance into the scratch along u, the scratch
-        // into `first` along v. Level 2: `first` into the scratch along u,
-        // the scratch along v summed with level 1 into `diffused`.
-        let mut blurs = Vec::new();
-        for (l, v) in level_variances().into_iter().enumerate() {
-            let kernel = gaussian_kernel(v, spacing_mm);
-            let taps = kernel.len();
-            let mut k = [[0.0f32; 4]; UV_MAX_TAPS];
-            k[..taps].copy_from_slice(&kernel);
-            let uniforms = |axis: usize| {
-                let mut step = [0.0; 4];
-                step[axis] = 1.0;
-                BlurUniforms {
-                    u_step: step,
-                    u_kernel: k,
-                    u_weight1: weight(1),
-                    u_weight2: weight(2),
-                }
-            };
-            let source = if l == 0 {
-                irradiance.texture
-            } else {
-                first.texture
-            };
-            blurs.push(BlurPass {
-                pipeline: pipeline(
+        let blur = |ctx: &mut dyn RenderingBackend, combine: bool, source, target| {
+            let what = format!("blur, {taps} taps, combine {combine}");
+            Ok::<BlurPass, String>(BlurPass {
+                pipeline: post::fullscreen_pipeline(
                     ctx,
-                    UvPass {
-                        taps,
-                        combine: false,
-                    },
+                    glsl::uv_blur_sources(dialect, UvPass { taps, combine }),
+                    blur_meta(),
+                    &label(&what),
                 )?,
-                bindings: reading(vec![source, stretch]),
-                target: scratch.pass,
-                uniforms: uniforms(0),
-            });
-            let last = l + 1 == LEVELS;
-            blurs.push(BlurPass {
-                pipeline: pipeline(
-                    ctx,
-                    UvPass {
-                        taps,
-                        combine: last,
-                    },
-                )?,
-                bindings: if last {
-                    reading(vec![
-                        scratch.texture,
-                        stretch,
-                        irradiance.texture,
-                        first.texture,
-                    ])
-                } else {
-                    reading(vec![scratch.texture, stretch])
-                },
-                target: if last { diffused.pass } else { first.pass },
-                uniforms: uniforms(1),
-            });
-        }
+                bindings: reading(source),
+                target,
+                uniforms: uniforms(combine as usize),
+            })
+        };
+        // Both levels at once: the irradiance into the scratch along u,
+        // each level's sum and coverage; the scratch along v into
+        // `diffused`, each level normalised by its coverage and weighed.
+        let blurs = vec![
+            blur(ctx, false, irradiance.texture, scratch.pass)?,
+            blur(ctx, true, scratch.texture, diffused.pass)?,
+        ];
         let mut irradiance_bindings = quad.clone();
         irradiance_bindings.images = vec![depth_map];
         irradiance_bindings
@@ -538,27 +503,48 @@ mod tests {
     }
 
     #[test]
-    fn kernels_weigh_one_and_levels_add_up_to_the_profile() {
-        for v in level_variances() {
-            assert!(v > 0.0);
-            for spacing in [0.25, 1.0, 4.0] {
-                let k = gaussian_kernel(v, spacing);
-                assert!(k.len() % 2 == 1 && k.len() <= UV_MAX_TAPS);
-                let sum: f32 = k.iter().map(|t| t[0]).sum();
-                assert!((sum - 1.0).abs() < 1e-5, "{v} {spacing}: {sum}");
-                let far = k.last().unwrap()[1] as f64;
-                assert!(
-                    far >= REACH_SIGMAS * v.sqrt() - spacing,
-                    "{v} {spacing}: {far}"
-                );
+    fn kernels_weigh_one_and_reach_three_sigmas() {
+        let sigmas = level_variances().map(f64::sqrt);
+        for spacing in [0.25, 1.0, 2.06, 4.0] {
+            let k = level_kernels(spacing);
+            assert!(k.len() % 2 == 1 && k.len() <= UV_MAX_TAPS);
+            for (level, weight) in [0, 2].into_iter().enumerate() {
+                let sum: f32 = k.iter().map(|t| t[weight]).sum();
+                assert!((sum - 1.0).abs() < 1e-5, "{spacing} level {level}: {sum}");
             }
+            let far = k.last().unwrap()[1] as f64;
+            // At most UV_MAX_TAPS taps: a fine spacing is widened.
+            let step = (k[1][1] - k[0][1]) as f64;
+            assert!(step >= spacing - 1e-6, "{spacing}: {step}");
+            let widest = REACH_SIGMAS * sigmas[LEVELS - 1];
+            assert!(far >= widest - step, "{spacing}: {far}");
+            // The taps are symmetric, and the narrower level is the sharper.
+            assert_eq!(k[0][1], -far as f32);
+            let centre = k[k.len() / 2];
+            assert!(centre[0] > centre[2], "{spacing}: {centre:?}");
         }
-        // The blurred levels' variances add up to the widest Gaussian's.
-        let total: f64 = level_variances().iter().sum();
-        assert!((total - profile::VARIANCES_MM2[5]).abs() < 1e-12);
+    }
+
+    #[test]
+    fn levels_add_up_to_the_profile() {
+        let w = level_weights();
         for c in 0..3 {
-            let s: f32 = level_weights().iter().map(|w| w[c]).sum();
+            let s: f32 = w.iter().map(|l| l[c]).sum();
             assert!((s - 1.0).abs() < 1e-6, "channel {c}: {s}");
+        }
+        // Red keeps its two widest Gaussians' weights blurred.
+        for (l, &g) in BLURRED_GAUSSIANS.iter().enumerate() {
+            assert_eq!(w[l + 1][0], profile::WEIGHTS[0][g] as f32);
+        }
+        // What green and blue take unblurred of those Gaussians is under
+        // half a per cent of their light.
+        for c in 1..3 {
+            let moved: f64 = BLURRED_GAUSSIANS
+                .iter()
+                .map(|&g| profile::WEIGHTS[c][g])
+                .sum();
+            assert!(moved <= 0.005, "channel {c}: {moved}");
+            assert_eq!(w[1][c] + w[2][c], 0.0);
         }
     }
 }
