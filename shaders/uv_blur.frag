@@ -7,7 +7,8 @@
 // the first pass writes, per level, red's sum and the coverage's sum into
 // one RGBA target, and the second (COMBINE) divides each level by its
 // coverage and sums them with the profile's weights into the wide part of
-// D[E], which the head pass reads at its texture coordinates
+// D[E] (red; alpha 1 where the wider level reached the head), which the
+// head pass reads at its texture coordinates
 // (DIFFUSE_TEXTURE); the Gaussians narrower than half a texel, and green
 // and blue, it takes from its own pixel's E (skin_physical.frag u_local).
 //

@@ -373,7 +373,10 @@ impl TextureSpace {
                 u_weights: [w[1][c], w[2][c], 0.0, 0.0],
             }
         };
+        // The first pass runs along u (axis 0), the second, which combines,
+        // along v.
         let blur = |ctx: &mut dyn RenderingBackend, combine: bool, source, target| {
+            let axis = if combine { 1 } else { 0 };
             let what = format!("blur, {taps} taps, combine {combine}");
             Ok::<BlurPass, String>(BlurPass {
                 pipeline: post::fullscreen_pipeline(
@@ -384,7 +387,7 @@ impl TextureSpace {
                 )?,
                 bindings: reading(source),
                 target,
-                uniforms: uniforms(combine as usize),
+                uniforms: uniforms(axis),
             })
         };
         // Both levels at once: the irradiance into the scratch along u,
