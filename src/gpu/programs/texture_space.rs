@@ -541,11 +541,8 @@ mod tests {
         }
         // What green and blue take unblurred of those Gaussians is under
         // half a per cent of their light.
-        for c in 1..3 {
-            let moved: f64 = BLURRED_GAUSSIANS
-                .iter()
-                .map(|&g| profile::WEIGHTS[c][g])
-                .sum();
+        for (c, weights) in profile::WEIGHTS.iter().enumerate().skip(1) {
+            let moved: f64 = BLURRED_GAUSSIANS.iter().map(|&g| weights[g]).sum();
             assert!(moved <= 0.005, "channel {c}: {moved}");
             assert_eq!(w[1][c] + w[2][c], 0.0);
         }
