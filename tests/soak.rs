@@ -26,21 +26,53 @@ fn field(json: &str, key: &str) -> String {
     }
 }
 
+/// One quick soak: its exit status, its JSON line and its stderr.
+fn quick_soak() -> (std::process::ExitStatus, String, String) {
+    let out = common::run_sample(&["soak", "--quick", "--size", CI_SIZE]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(!stderr.contains("panicked"), "{stderr}");
+    let json = stdout
+        .lines()
+        .find(|l| l.starts_with("{\"soak\":"))
+        .unwrap_or_else(|| panic!("no JSON line: {stdout} {stderr}"))
+        .to_string();
+    eprintln!("{json}");
+    (out.status, json, stderr)
+}
+
+/// Whether the run's only failure is the frame-time drift.
+fn only_drift_failed(json: &str) -> bool {
+    use skin_sample::tools::soak::plan::DRIFT_FAILURE;
+    use skin_sample::util::json::{parse, Value};
+    let v = parse(json.as_bytes()).unwrap_or_else(|e| panic!("{e}: {json}"));
+    match v.get("soak").and_then(|s| s.get("failures")) {
+        Some(Value::Array(failures)) => {
+            !failures.is_empty()
+                && failures
+                    .iter()
+                    .all(|f| matches!(f, Value::String(s) if s.starts_with(DRIFT_FAILURE)))
+        }
+        _ => false,
+    }
+}
+
 #[test]
 fn quick_soak_passes_and_injects_every_fault() {
     if !common::display_or_skip("quick_soak_passes_and_injects_every_fault") {
         return;
     }
-    let out = common::run_sample(&["soak", "--quick", "--size", CI_SIZE]);
-    let stdout = String::from_utf8_lossy(&out.stdout);
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    let json = stdout
-        .lines()
-        .find(|l| l.starts_with("{\"soak\":"))
-        .unwrap_or_else(|| panic!("no JSON line: {stdout} {stderr}"));
-    eprintln!("{json}");
-    assert!(out.status.success(), "{json}\n{stderr}");
+    let (mut status, mut json, mut stderr) = quick_soak();
+    // The drift is judged against the machine's own speed, which on a shared
+    // VM can change within the run: once in CI every look slowed alike (1.65
+    // to 2.29 times, memory flat), and the same build then passed. A drift
+    // alone is run once more; a cost that grows every frame drifts in both.
+    if only_drift_failed(&json) {
+        eprintln!("note: the only failure was the frame-time drift; running the soak once more");
+        (status, json, stderr) = quick_soak();
+    }
+    let json = json.as_str();
+    assert!(status.success(), "{json}\n{stderr}");
     assert_eq!(field(json, "passed"), "true", "{json}");
     assert_eq!(
         field(json, "frames"),
@@ -57,4 +89,17 @@ fn quick_soak_passes_and_injects_every_fault() {
     assert_eq!(field(json, "focus_losses"), "3");
     assert!(field(json, "model_switches").parse::<u64>().unwrap() > 10);
     assert!(stderr.contains("soak: passed"), "{stderr}");
+}
+
+#[test]
+fn only_a_drift_alone_is_run_again() {
+    use skin_sample::tools::soak::plan::DRIFT_FAILURE;
+    let line = |failures: &str| format!(r#"{{"soak":{{"passed":false,"failures":[{failures}]}}}}"#);
+    let drift = format!(r#""{DRIFT_FAILURE}: per look: paper 2.286""#);
+    assert!(only_drift_failed(&line(&drift)));
+    assert!(!only_drift_failed(&line(&format!(
+        r#"{drift},"3 GL errors (passes: head)""#
+    ))));
+    assert!(!only_drift_failed(&line(r#""3 GL errors (passes: head)""#)));
+    assert!(!only_drift_failed(&line("")));
 }

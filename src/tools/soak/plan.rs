@@ -42,6 +42,9 @@ pub const MAX_RSS_GROWTH_KIB: i64 = 1024;
 /// noise; a per-frame cost that grows (a list walked every frame) passes
 /// it quickly. See docs/ROBUSTNESS.md.
 pub const MAX_DRIFT_RATIO: f64 = 1.5;
+/// How the drift failure's line starts, so that a caller can tell it from
+/// the others.
+pub const DRIFT_FAILURE: &str = "frame time drifted up";
 
 /// The look switches (key M) every this many frames.
 pub const MODEL_PERIOD_FRAMES: u64 = 25;
@@ -499,7 +502,7 @@ pub fn judge(plan: &Plan, m: Measured) -> Report {
     }
     if drift_ratio.is_nan() || drift_ratio > MAX_DRIFT_RATIO {
         failures.push(format!(
-            "frame time drifted up: the last tenth's median over the first's, per look: {} \
+            "{DRIFT_FAILURE}: the last tenth's median over the first's, per look: {} \
              (their median {drift_ratio:.3}, limit {MAX_DRIFT_RATIO})",
             per_look.join(", ")
         ));
