@@ -59,8 +59,13 @@ const BLURRED_CHANNEL: usize = 0;
 /// kernel with the island's stretch.
 const STRETCH_DILATION_RINGS: u32 = 8;
 
-/// Kernels reach this many standard deviations either side.
-const REACH_SIGMAS: f64 = 3.0;
+/// Kernels reach this many standard deviations of the wider level either
+/// side; the end taps carry the tails, so no light is lost. At 2.25 the
+/// blurs take 7 taps on both heads instead of 9 at 3: the accuracy run's
+/// figures the same (tsd 0.551 / 0.624 LSB), the browser's full tier
+/// 1.43x / 1.44x MeshPhysicalMaterial against 1.67x / 1.62x (SwiftShader
+/// pays for each fetch), llvmpipe within its noise (docs/PERFORMANCE.md).
+const REACH_SIGMAS: f64 = 2.25;
 
 uniform_block! {
     /// One blur pass; the second also weighs the levels (the unblurred
@@ -114,10 +119,10 @@ pub fn blur_meta() -> ShaderMeta {
 }
 
 /// The levels' separable kernels on one grid of taps `spacing_mm` apart,
-/// reaching ±3σ of the wider level, so that each tap is one fetch for both:
-/// per tap (level 1's weight, offset mm, level 2's weight, 0), each weight
-/// its Gaussian's mass over the tap's span (the end taps with the tails).
-/// At most [`UV_MAX_TAPS`] taps.
+/// reaching [`REACH_SIGMAS`] of the wider level, so that each tap is one
+/// fetch for both: per tap (level 1's weight, offset mm, level 2's weight,
+/// 0), each weight its Gaussian's mass over the tap's span (the end taps
+/// with the tails). At most [`UV_MAX_TAPS`] taps.
 pub fn level_kernels(spacing_mm: f64) -> Vec<[f32; 4]> {
     let sigmas = level_variances().map(f64::sqrt);
     let widest = sigmas[LEVELS - 1];
@@ -506,7 +511,7 @@ mod tests {
     }
 
     #[test]
-    fn kernels_weigh_one_and_reach_three_sigmas() {
+    fn kernels_weigh_one_and_reach_their_sigmas() {
         let sigmas = level_variances().map(f64::sqrt);
         for spacing in [0.25, 1.0, 2.06, 4.0] {
             let k = level_kernels(spacing);
