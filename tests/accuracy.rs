@@ -130,7 +130,7 @@ fn gpu_matches_the_reference_within_measured_bounds() {
 /// (256² reference texels, 256x256 frames resolved from 512x512) on
 /// llvmpipe:
 ///   side-lit close-up: none 1.92 RMSE / 76 max, preintegrated 1.89 / 74,
-///   sss 11/17/25 1.52 / 1.50 / 1.49 (max 72-73), tsd 1.39, paper 64 / 113;
+///   sss 11/17/25 1.52 / 1.50 / 1.49 (max 72-73), tsd 1.38, paper 64 / 113;
 ///   three-quarter: none 1.89 / 41, preintegrated 1.88 / 41, sss 1.40-1.38,
 ///   tsd 1.40.
 /// The same rows against the ray-cast reference are there too, and every
@@ -196,7 +196,7 @@ fn diffusion_against_the_brute_force_reference(out: &Path) {
             // Measured 0.40-0.51 LSB closer; 0.2 leaves room for noise.
             assert!(sss < none - 0.2, "{pose}: sss {n} {sss} vs none {none}");
         }
-        // Texture-space diffusion: measured 0.53 and 0.49 LSB closer.
+        // Texture-space diffusion: measured 0.54 and 0.49 LSB closer.
         let (tsd, _) = get("tsd");
         assert!(tsd < none - 0.2, "{pose}: tsd {tsd} vs none {none}");
         // Measured 0.03 and 0.01 closer.
